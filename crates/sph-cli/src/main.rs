@@ -1,0 +1,184 @@
+//! `sph`: run or check a case file.
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use sph_core::{scene, Kind, Simulation};
+use sph_io::{load_case, Monitor, Progress, RunOptions};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(
+    name = "sph",
+    version,
+    about = "2D weakly-compressible SPH for violent free-surface flow"
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run a case, writing results.h5, results.xdmf and summary.json into --out.
+    Run {
+        case: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// Override a case key by its dotted path, e.g. --set resolution.dx=0.01 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Replace a run already in --out.
+        #[arg(long)]
+        overwrite: bool,
+    },
+    /// Validate a case and print the resolved scene, without running it.
+    Check {
+        case: PathBuf,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+}
+
+/// Progress on a terminal as a bar; otherwise a plain line every few seconds.
+struct Reporter {
+    bar: Option<indicatif::ProgressBar>,
+    last: Instant,
+    every: f64,
+}
+
+impl Reporter {
+    fn new(end: f64) -> Self {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = indicatif::ProgressBar::new(1000);
+            b.set_style(
+                indicatif::ProgressStyle::with_template("{bar:30} {percent:>3}% {msg} ETA {eta}")
+                    .expect("valid template"),
+            );
+            b
+        });
+        let _ = end;
+        Reporter {
+            bar,
+            last: Instant::now(),
+            every: 5.0,
+        }
+    }
+}
+
+fn eta(p: &Progress) -> f64 {
+    if p.time > 0.0 {
+        p.elapsed * (p.end - p.time) / p.time
+    } else {
+        f64::INFINITY
+    }
+}
+
+impl Monitor for Reporter {
+    fn progress(&mut self, p: &Progress) {
+        let msg = format!(
+            "step {} t = {:.4} / {:.4} s dt = {:.2e} s {:.2e} particle-steps/s",
+            p.step, p.time, p.end, p.dt, p.rate
+        );
+        if let Some(b) = &self.bar {
+            b.set_position((1000.0 * p.time / p.end) as u64);
+            b.set_message(msg);
+        } else if self.last.elapsed().as_secs_f64() >= self.every || p.time >= p.end {
+            self.last = Instant::now();
+            eprintln!("{msg}, ETA {:.0} s", eta(p));
+        }
+    }
+}
+
+fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
+    let case = load_case(case_path, set)?;
+    let parts = scene::build_particles(&case);
+    let sim = Simulation::new(&case)?;
+    let prm = &sim.params;
+    let (nf, nw) = (parts.count(Kind::Fluid), parts.count(Kind::Wall));
+    let steps = case.time.end / sim.dt;
+    println!("case        {} ({})", case_path.display(), case.scene.name);
+    if !case.scene.description.is_empty() {
+        println!("            {}", case.scene.description);
+    }
+    println!("particles   {} fluid, {} wall, {} in all", nf, nw, nf + nw);
+    println!(
+        "dx, h       {} m, {} m (h/dx = {}), kernel {:?}",
+        prm.dx, prm.h, case.resolution.h_over_dx, prm.kernel.kind
+    );
+    println!(
+        "c0          {:.3} m/s (max speed {:.3} m/s x {}{})",
+        prm.eos.c0,
+        prm.max_speed,
+        case.fluid.c0_factor,
+        if case.fluid.c0.is_some() {
+            ", given"
+        } else {
+            ""
+        }
+    );
+    println!("physics     alpha {}, nu {}, xsph eps {}, density diffusion {:?} (delta {}), walls {:?} {:?}",
+        prm.alpha, prm.nu, prm.xsph_eps, prm.diffusion, prm.delta, prm.wall_model, prm.wall_slip);
+    println!(
+        "first dt    {:.3e} s (acoustic {:.3e}, force {:.3e}, viscous {:.3e})",
+        sim.dt, sim.limits.acoustic, sim.limits.force, sim.limits.viscous
+    );
+    println!(
+        "end time    {} s, about {:.0} steps, {} frames",
+        case.time.end,
+        steps,
+        (case.time.end / case.frame_interval()).round() as usize + 1
+    );
+    let bytes = (nf + nw) * scene::BYTES_PER_PARTICLE;
+    println!(
+        "memory      about {:.1} MB in the solver",
+        bytes as f64 / 1e6
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.cmd {
+        Cmd::Check { case, set } => check(&case, &set),
+        Cmd::Run {
+            case,
+            out,
+            set,
+            threads,
+            overwrite,
+        } => (|| -> Result<()> {
+            let c = load_case(&case, &set)?;
+            let opts = RunOptions {
+                out: out.clone(),
+                threads,
+                overwrite,
+            };
+            let mut rep = Reporter::new(c.time.end);
+            let s = sph_io::run_case(&c, &opts, &mut rep)?;
+            if let Some(b) = &rep.bar {
+                b.finish_and_clear();
+            }
+            eprintln!(
+                "{}: {} steps, t = {:.4} s, {} particles, {:.1} s wall, {:.3e} particle-steps/s -> {}",
+                s.status, s.steps, s.time, s.particles, s.wall_seconds, s.particle_steps_per_second, out.display()
+            );
+            if s.status != "completed" {
+                anyhow::bail!("{}", s.message);
+            }
+            Ok(())
+        })(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

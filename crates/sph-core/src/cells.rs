@@ -1,0 +1,153 @@
+//! Cell-linked list (Hockney & Eastwood 1988; Monaghan & Lattanzio 1985).
+//!
+//! Square cells of side 2h cover the particles' bounding box; particles are
+//! sorted by cell (a counting sort, stable, so the order is the same whatever the
+//! thread count) and each cell is a contiguous slice. The 3 cells of a row of the
+//! 3x3 neighbourhood are consecutive in the linear cell index, so a particle's
+//! neighbours are three contiguous index ranges.
+
+use crate::particles::Vec2;
+
+#[derive(Debug, Default, Clone)]
+pub struct CellList {
+    pub cell_size: f64,
+    pub origin: Vec2,
+    pub nx: usize,
+    pub ny: usize,
+    /// `start[c]..start[c + 1]` are the particles of cell c (after sorting).
+    pub start: Vec<u32>,
+    /// Cell of each particle, in sorted order.
+    pub cell_of: Vec<u32>,
+    counts: Vec<u32>,
+}
+
+impl CellList {
+    /// Bin `pos` into cells of side `cell_size`, writing into `order` the
+    /// permutation that sorts particles by cell (new i holds old `order[i]`).
+    /// The caller applies the permutation; `cell_of` is already in sorted order.
+    pub fn build(&mut self, pos: &[Vec2], cell_size: f64, order: &mut Vec<u32>) {
+        let n = pos.len();
+        let (mut lo, mut hi) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
+        for p in pos {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        if n == 0 {
+            lo = Vec2::zeros();
+            hi = Vec2::zeros();
+        }
+        // One empty ring of cells around the particles so that the 3x3 stencil of a
+        // border cell never leaves the grid (half a cell more, so that round-off in
+        // (p - origin)/cell_size cannot drop the lowest particle into the ring).
+        self.cell_size = cell_size;
+        self.origin = lo - Vec2::repeat(1.5 * cell_size);
+        self.nx = ((hi.x - self.origin.x) / cell_size) as usize + 2;
+        self.ny = ((hi.y - self.origin.y) / cell_size) as usize + 2;
+        let ncell = self.nx * self.ny;
+
+        self.counts.clear();
+        self.counts.resize(ncell + 1, 0);
+        let mut cells = std::mem::take(&mut self.cell_of);
+        cells.clear();
+        cells.extend(pos.iter().map(|p| self.cell_index(p)));
+        for &c in &cells {
+            self.counts[c as usize + 1] += 1;
+        }
+        // Exclusive prefix sum: start of each cell.
+        for c in 0..ncell {
+            self.counts[c + 1] += self.counts[c];
+        }
+        self.start.clear();
+        self.start.extend_from_slice(&self.counts);
+        order.clear();
+        order.resize(n, 0);
+        for (i, &c) in cells.iter().enumerate() {
+            let slot = &mut self.counts[c as usize];
+            order[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+        // cell_of in sorted order.
+        self.cell_of.clear();
+        self.cell_of
+            .extend(order.iter().map(|&o| cells[o as usize]));
+    }
+
+    #[inline]
+    pub fn cell_index(&self, p: &Vec2) -> u32 {
+        let cx = ((p.x - self.origin.x) / self.cell_size) as usize;
+        let cy = ((p.y - self.origin.y) / self.cell_size) as usize;
+        (cy * self.nx + cx) as u32
+    }
+
+    /// The three contiguous index ranges holding the 3x3 neighbourhood of the
+    /// cell containing `p` (any point inside the grid's interior).
+    #[inline]
+    pub fn neighbour_ranges_of_point(&self, p: &Vec2) -> [std::ops::Range<usize>; 3] {
+        self.neighbour_ranges(self.cell_index(p) as usize)
+    }
+
+    /// The three contiguous index ranges holding the 3x3 neighbourhood of cell `c`.
+    #[inline]
+    pub fn neighbour_ranges(&self, c: usize) -> [std::ops::Range<usize>; 3] {
+        let nx = self.nx;
+        let row = |c0: usize| self.start[c0 - 1] as usize..self.start[c0 + 2] as usize;
+        [row(c - nx), row(c), row(c + nx)]
+    }
+
+    /// Whether a point lies inside the grid's interior (where the stencil is valid).
+    pub fn contains(&self, p: &Vec2) -> bool {
+        let q = (p - self.origin) / self.cell_size;
+        q.x >= 1.0 && q.y >= 1.0 && q.x < (self.nx - 1) as f64 && q.y < (self.ny - 1) as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every pair closer than the cell size is found, against brute force.
+    #[test]
+    fn matches_brute_force() {
+        // A deterministic scatter (LCG) with clusters and gaps.
+        let mut s: u64 = 12345;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pos: Vec<Vec2> = (0..3000)
+            .map(|i| {
+                let c = if i % 3 == 0 { 0.3 } else { 1.0 };
+                Vec2::new(rnd() * 2.0 * c - 0.5, rnd() * 1.3 * c + 0.2)
+            })
+            .collect();
+        let rc = 0.05;
+        let mut cl = CellList::default();
+        let mut order = Vec::new();
+        cl.build(&pos, rc, &mut order);
+        let sorted: Vec<Vec2> = order.iter().map(|&o| pos[o as usize]).collect();
+        for i in 0..sorted.len() {
+            let mut found: Vec<u32> = Vec::new();
+            for r in cl.neighbour_ranges(cl.cell_of[i] as usize) {
+                for j in r {
+                    if (sorted[i] - sorted[j]).norm() < rc {
+                        found.push(order[j]);
+                    }
+                }
+            }
+            found.sort();
+            let mut brute: Vec<u32> = (0..pos.len())
+                .filter(|&j| (sorted[i] - pos[j]).norm() < rc)
+                .map(|j| j as u32)
+                .collect();
+            brute.sort();
+            assert_eq!(found, brute, "particle {}", order[i]);
+        }
+        // Sorted by cell, and each particle lies in its cell.
+        assert!(cl.cell_of.windows(2).all(|w| w[0] <= w[1]));
+        for (i, p) in sorted.iter().enumerate() {
+            assert_eq!(cl.cell_index(p), cl.cell_of[i]);
+        }
+    }
+}

@@ -1,0 +1,142 @@
+//! Global diagnostics and the instability guard.
+
+use crate::particles::{Kind, Particles, Vec2};
+use rayon::prelude::*;
+
+/// Sum over fixed-size chunks, then the chunk sums in order: the same bits for any
+/// number of threads (a plain parallel sum would depend on the work split).
+pub fn deterministic_sum<F>(n: usize, f: F) -> f64
+where
+    F: Fn(usize) -> f64 + Sync,
+{
+    const CHUNK: usize = 4096;
+    let nchunk = n.div_ceil(CHUNK);
+    let partial: Vec<f64> = (0..nchunk)
+        .into_par_iter()
+        .map(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).map(&f).sum())
+        .collect();
+    partial.iter().sum()
+}
+
+/// Kinetic energy of the fluid, sum 1/2 m |v|^2 (J per metre of span).
+pub fn kinetic_energy(p: &Particles) -> f64 {
+    deterministic_sum(p.len(), |i| {
+        if p.kind[i] == Kind::Fluid {
+            0.5 * p.mass[i] * p.vel[i].norm_squared()
+        } else {
+            0.0
+        }
+    })
+}
+
+/// Largest |rho/rho0 - 1| over the fluid.
+pub fn max_density_error(p: &Particles, rho0: f64) -> f64 {
+    (0..p.len())
+        .into_par_iter()
+        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .map(|i| (p.rho[i] / rho0 - 1.0).abs())
+        .reduce(|| 0.0, f64::max)
+}
+
+/// Largest |v| and |a| over the fluid.
+pub fn max_speed_and_acc(p: &Particles) -> (f64, f64) {
+    (0..p.len())
+        .into_par_iter()
+        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .map(|i| (p.vel[i].norm_squared(), p.acc[i].norm_squared()))
+        .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
+        .map_sqrt()
+}
+
+trait MapSqrt {
+    fn map_sqrt(self) -> (f64, f64);
+}
+impl MapSqrt for (f64, f64) {
+    fn map_sqrt(self) -> (f64, f64) {
+        (self.0.sqrt(), self.1.sqrt())
+    }
+}
+
+/// One offending particle in an instability report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Offender {
+    pub id: u32,
+    pub pos: Vec2,
+    pub value: f64,
+}
+
+/// Why a run stopped: which quantity, where, when.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("unstable at step {step} (t = {time:.6e} s): {quantity} {}", describe(.offenders, *.count))]
+pub struct Instability {
+    pub quantity: String,
+    pub step: u64,
+    pub time: f64,
+    /// How many particles are affected in all.
+    pub count: usize,
+    /// The first few of them (by id).
+    pub offenders: Vec<Offender>,
+}
+
+fn describe(o: &[Offender], count: usize) -> String {
+    let list: Vec<String> = o
+        .iter()
+        .map(|o| {
+            format!(
+                "id {} at ({:.4}, {:.4}) value {:.4e}",
+                o.id, o.pos.x, o.pos.y, o.value
+            )
+        })
+        .collect();
+    format!("in {count} particle(s): {}", list.join("; "))
+}
+
+/// Check the fluid state after a step: non-finite values, or density outside
+/// [lo, hi] x rho0. Returns the first failing check.
+pub fn check_state(
+    p: &Particles,
+    rho0: f64,
+    band: (f64, f64),
+    step: u64,
+    time: f64,
+) -> Result<(), Instability> {
+    let report =
+        |quantity: &str, bad: &(dyn Fn(usize) -> Option<f64> + Sync)| -> Result<(), Instability> {
+            let mut hits: Vec<Offender> = (0..p.len())
+                .into_par_iter()
+                .filter_map(|i| {
+                    bad(i).map(|value| Offender {
+                        id: p.id[i],
+                        pos: p.pos[i],
+                        value,
+                    })
+                })
+                .collect();
+            if hits.is_empty() {
+                return Ok(());
+            }
+            hits.sort_by_key(|o| o.id);
+            let count = hits.len();
+            hits.truncate(5);
+            Err(Instability {
+                quantity: quantity.to_string(),
+                step,
+                time,
+                count,
+                offenders: hits,
+            })
+        };
+    report("non-finite position, velocity or density", &|i| {
+        let ok = p.pos[i].iter().all(|x| x.is_finite())
+            && p.vel[i].iter().all(|x| x.is_finite())
+            && p.rho[i].is_finite();
+        (!ok).then_some(f64::NAN)
+    })?;
+    report(
+        &format!("density outside [{}, {}] x rho0", band.0, band.1),
+        &|i| {
+            let r = p.rho[i] / rho0;
+            (p.kind[i] == Kind::Fluid && !(band.0..=band.1).contains(&r)).then_some(p.rho[i])
+        },
+    )
+}

@@ -1,0 +1,154 @@
+//! The interaction passes: gather loops over each particle's neighbours. The
+//! momentum pass sums pressure, viscosity and XSPH; the density pass sums
+//! continuity and density diffusion (it runs after the velocity update, see
+//! `solver`).
+//!
+//! Each particle only reads its neighbours and writes its own derivatives, so
+//! the loop is parallel without atomics and its result does not depend on the
+//! number of threads.
+
+use crate::cells::CellList;
+use crate::config::{DensityDiffusion, WallModel, WallSlip};
+use crate::params::Params;
+use crate::particles::{Kind, Vec2};
+use crate::terms::{continuity, diffusion, pressure, viscosity, xsph};
+use rayon::prelude::*;
+
+/// Read-only particle fields of the pass (sorted by cell).
+pub struct Fields<'a> {
+    pub pos: &'a [Vec2],
+    pub vel: &'a [Vec2],
+    pub rho: &'a [f64],
+    pub p: &'a [f64],
+    pub mass: &'a [f64],
+    pub kind: &'a [Kind],
+    /// Velocity a wall particle shows to the viscous term (no-slip ghost velocity).
+    pub ghost: &'a [Vec2],
+}
+
+/// The momentum pass: pressure gradient, viscosity, gravity and the XSPH
+/// correction, at the mid-step state (x^{n+1/2}, rho^{n+1/2}, v^n).
+pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph_out: &mut [Vec2]) {
+    let s2 = prm.kernel.support().powi(2);
+    let h = prm.h;
+    let c0 = prm.eos.c0;
+    let eta2 = prm.eta2;
+    let g = prm.gravity;
+    let no_slip = prm.wall_slip == WallSlip::NoSlip;
+    let use_xsph = prm.xsph_eps > 0.0;
+
+    acc.par_iter_mut()
+        .zip(xsph_out.par_iter_mut())
+        .enumerate()
+        .for_each(|(a, (acc_a, xsph_a))| {
+            if f.kind[a] != Kind::Fluid {
+                *acc_a = Vec2::zeros();
+                *xsph_a = Vec2::zeros();
+                return;
+            }
+            let (pa, va, rho_a, p_a) = (f.pos[a], f.vel[a], f.rho[a], f.p[a]);
+            let mut acc = Vec2::zeros();
+            let mut xs = Vec2::zeros();
+            for range in cells.neighbour_ranges(cells.cell_of[a] as usize) {
+                for b in range {
+                    let r_ab = pa - f.pos[b];
+                    let r2 = r_ab.norm_squared();
+                    if r2 >= s2 || b == a {
+                        continue;
+                    }
+                    let (w, fk) = prm.kernel.w_f(r2.sqrt());
+                    let grad = r_ab * fk;
+                    let (m_b, rho_b) = (f.mass[b], f.rho[b]);
+                    let fluid_b = f.kind[b] == Kind::Fluid;
+
+                    acc += pressure::pressure(m_b, p_a, f.p[b], rho_a, rho_b, &grad);
+
+                    // Viscosity: fluid pairs, and walls only when no-slip (ghost velocity).
+                    let v_visc = if fluid_b {
+                        Some(va - f.vel[b])
+                    } else if no_slip {
+                        Some(va - f.ghost[b])
+                    } else {
+                        None
+                    };
+                    if let Some(vv) = v_visc {
+                        if prm.nu > 0.0 {
+                            acc += viscosity::laminar(
+                                m_b, prm.nu, rho_a, rho_b, &r_ab, &vv, &grad, eta2,
+                            );
+                        }
+                        if prm.alpha > 0.0 {
+                            acc += viscosity::artificial(
+                                m_b, prm.alpha, c0, h, rho_a, rho_b, &r_ab, &vv, &grad, eta2,
+                            );
+                        }
+                    }
+                    if fluid_b && use_xsph {
+                        xs -= xsph::xsph(m_b, rho_a, rho_b, &(va - f.vel[b]), w);
+                    }
+                }
+            }
+            *acc_a = acc + g;
+            *xsph_a = xs * prm.xsph_eps;
+        });
+}
+
+/// The density pass: continuity and density diffusion, at (x^{n+1}, v^{n+1}).
+/// DBC walls also evolve a density, from their fluid neighbours.
+pub fn density_rate(prm: &Params, cells: &CellList, f: &Fields, drho: &mut [f64]) {
+    let s2 = prm.kernel.support().powi(2);
+    let eta2 = prm.eta2;
+    let g = prm.gravity;
+    let delta_h_c0 = prm.delta * prm.h * prm.eos.c0;
+    let rho0_over_b = prm.eos.rho0 / prm.eos.b;
+    let dbc = prm.wall_model == WallModel::Dbc;
+
+    drho.par_iter_mut().enumerate().for_each(|(a, drho_a)| {
+        let fluid_a = f.kind[a] == Kind::Fluid;
+        if !fluid_a && !dbc {
+            *drho_a = 0.0;
+            return;
+        }
+        let (pa, va, rho_a) = (f.pos[a], f.vel[a], f.rho[a]);
+        let mut dr = 0.0;
+        for range in cells.neighbour_ranges(cells.cell_of[a] as usize) {
+            for b in range {
+                let fluid_b = f.kind[b] == Kind::Fluid;
+                if !fluid_a && !fluid_b {
+                    continue;
+                }
+                let r_ab = pa - f.pos[b];
+                let r2 = r_ab.norm_squared();
+                if r2 >= s2 || b == a {
+                    continue;
+                }
+                let grad = r_ab * prm.kernel.f(r2.sqrt());
+                let m_b = f.mass[b];
+                dr += continuity::continuity(m_b, &(va - f.vel[b]), &grad);
+                if fluid_a && fluid_b {
+                    let rho_b = f.rho[b];
+                    match prm.diffusion {
+                        DensityDiffusion::None => {}
+                        DensityDiffusion::Molteni => {
+                            dr += diffusion::molteni(
+                                delta_h_c0, rho_a, rho_b, 0.0, m_b, &r_ab, &grad, eta2,
+                            );
+                        }
+                        DensityDiffusion::Fourtakas => {
+                            let rho_h = diffusion::hydrostatic_difference(
+                                prm.eos.rho0,
+                                prm.eos.gamma,
+                                rho0_over_b,
+                                g.dot(&r_ab),
+                            );
+                            dr += diffusion::molteni(
+                                delta_h_c0, rho_a, rho_b, rho_h, m_b, &r_ab, &grad, eta2,
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        *drho_a = dr;
+    });
+}

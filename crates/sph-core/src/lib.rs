@@ -1,0 +1,25 @@
+//! sph-core: a 2D weakly-compressible SPH solver for free-surface flow.
+//!
+//! One small module per piece of physics: [`kernel`], [`eos`], the pair
+//! [`terms`], the [`walls`], the [`timestep`] rule and the [`solver`]'s
+//! integrator; [`cells`] is the neighbour search. The core does no I/O.
+#![forbid(unsafe_code)]
+
+pub mod cells;
+pub mod config;
+pub mod diagnostics;
+pub mod eos;
+pub mod interaction;
+pub mod kernel;
+pub mod params;
+pub mod particles;
+pub mod scene;
+pub mod solver;
+pub mod terms;
+pub mod timestep;
+pub mod walls;
+
+pub use config::{Case, CaseError};
+pub use diagnostics::Instability;
+pub use particles::{Kind, Vec2};
+pub use solver::{Frame, Simulation};

@@ -1,0 +1,56 @@
+//! The resolved numerical parameters of a run, derived once from the case.
+
+use crate::config::{Case, DensityDiffusion, WallModel, WallSlip};
+use crate::eos::Tait;
+use crate::kernel::Kernel;
+use crate::particles::Vec2;
+
+#[derive(Debug, Clone)]
+pub struct Params {
+    pub dx: f64,
+    pub h: f64,
+    pub kernel: Kernel,
+    pub eos: Tait,
+    pub gravity: Vec2,
+    pub alpha: f64,
+    pub nu: f64,
+    pub xsph_eps: f64,
+    pub diffusion: DensityDiffusion,
+    pub delta: f64,
+    pub wall_model: WallModel,
+    pub wall_slip: WallSlip,
+    /// eta^2 = 0.01 h^2, the regulariser of 1/r^2 (Monaghan 1992).
+    pub eta2: f64,
+    pub cfl: f64,
+    pub cfl_force: f64,
+    pub cfl_visc: f64,
+    /// Expected fastest flow speed (used for c0 and the low-c0 warning).
+    pub max_speed: f64,
+}
+
+impl Params {
+    pub fn from_case(case: &Case) -> Self {
+        let h = case.h();
+        let c0 = case.c0();
+        let p = &case.physics;
+        Params {
+            dx: case.resolution.dx,
+            h,
+            kernel: Kernel::new(p.kernel, h),
+            eos: Tait::new(case.fluid.rho0, c0, case.fluid.gamma),
+            gravity: Vec2::new(p.gravity[0], p.gravity[1]),
+            alpha: p.alpha,
+            nu: p.nu,
+            xsph_eps: p.xsph_eps,
+            diffusion: p.density_diffusion,
+            delta: p.delta,
+            wall_model: p.wall_model,
+            wall_slip: p.wall_slip,
+            eta2: 0.01 * h * h,
+            cfl: case.time.cfl,
+            cfl_force: case.time.cfl_force,
+            cfl_visc: case.time.cfl_visc,
+            max_speed: case.max_speed(),
+        }
+    }
+}

@@ -1,0 +1,94 @@
+//! Particle storage: structure of arrays, kept sorted by cell so that the
+//! neighbours of a particle are near it in memory.
+
+use nalgebra::Vector2;
+
+pub type Vec2 = Vector2<f64>;
+
+/// What a particle is. Stored as a byte in the output (`kind` dataset).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Kind {
+    Fluid = 0,
+    /// A fixed wall particle (tank walls).
+    Wall = 1,
+}
+
+impl Kind {
+    #[inline]
+    pub fn is_fluid(self) -> bool {
+        self == Kind::Fluid
+    }
+}
+
+/// The evolving state and the derivatives of the last interaction pass.
+#[derive(Debug, Clone, Default)]
+pub struct Particles {
+    pub pos: Vec<Vec2>,
+    pub vel: Vec<Vec2>,
+    pub rho: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub kind: Vec<Kind>,
+    /// Stable identity, 0..n, that survives reordering.
+    pub id: Vec<u32>,
+    /// Time derivatives from the last interaction pass.
+    pub acc: Vec<Vec2>,
+    pub drho: Vec<f64>,
+    /// XSPH velocity correction (Monaghan 1989), already multiplied by eps.
+    pub xsph: Vec<Vec2>,
+}
+
+impl Particles {
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    pub fn push(&mut self, kind: Kind, pos: Vec2, vel: Vec2, rho: f64, mass: f64) {
+        self.id.push(self.pos.len() as u32);
+        self.pos.push(pos);
+        self.vel.push(vel);
+        self.rho.push(rho);
+        self.mass.push(mass);
+        self.kind.push(kind);
+        self.acc.push(Vec2::zeros());
+        self.drho.push(0.0);
+        self.xsph.push(Vec2::zeros());
+    }
+
+    pub fn count(&self, kind: Kind) -> usize {
+        self.kind.iter().filter(|&&k| k == kind).count()
+    }
+
+    /// Reorder every array so that new index i holds old particle `order[i]`.
+    /// `scratch` is reused between calls so the step loop does not allocate.
+    pub fn permute(&mut self, order: &[u32], scratch: &mut Scratch) {
+        fn gather<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
+            use rayon::prelude::*;
+            tmp.clear();
+            tmp.par_extend(order.par_iter().map(|&o| v[o as usize]));
+            std::mem::swap(v, tmp);
+        }
+        gather(&mut self.pos, order, &mut scratch.v0);
+        gather(&mut self.vel, order, &mut scratch.v0);
+        gather(&mut self.acc, order, &mut scratch.v0);
+        gather(&mut self.xsph, order, &mut scratch.v0);
+        gather(&mut self.rho, order, &mut scratch.s0);
+        gather(&mut self.mass, order, &mut scratch.s0);
+        gather(&mut self.drho, order, &mut scratch.s0);
+        gather(&mut self.id, order, &mut scratch.u0);
+        gather(&mut self.kind, order, &mut scratch.k0);
+    }
+}
+
+/// Reusable buffers for [`Particles::permute`].
+#[derive(Debug, Default)]
+pub struct Scratch {
+    v0: Vec<Vec2>,
+    s0: Vec<f64>,
+    u0: Vec<u32>,
+    k0: Vec<Kind>,
+}

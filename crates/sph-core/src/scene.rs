@@ -1,0 +1,67 @@
+//! Building the particles of a scene from its case: tank walls and water blocks.
+
+use crate::config::{Case, Side};
+use crate::particles::{Kind, Particles, Vec2};
+
+/// Place `n` points evenly in [a, b] at cell centres: a + (i + 1/2)(b - a)/n.
+fn lattice(a: f64, b: f64, dx: f64) -> impl Iterator<Item = f64> {
+    let n = ((b - a) / dx).round().max(1.0) as usize;
+    let s = (b - a) / n as f64;
+    (0..n).map(move |i| a + (i as f64 + 0.5) * s)
+}
+
+/// Fluid blocks on a lattice, in hydrostatic equilibrium under their own top
+/// surface, then several layers of wall particles outside the tank's inner faces.
+pub fn build_particles(case: &Case) -> Particles {
+    let mut parts = Particles::default();
+    let dx = case.resolution.dx;
+    let eos = crate::params::Params::from_case(case).eos;
+    let g_down = (-case.physics.gravity[1]).max(0.0);
+
+    for w in &case.water {
+        let nx = ((w.x[1] - w.x[0]) / dx).round().max(1.0);
+        let ny = ((w.y[1] - w.y[0]) / dx).round().max(1.0);
+        let cell_area = (w.x[1] - w.x[0]) / nx * (w.y[1] - w.y[0]) / ny;
+        let vel = Vec2::new(w.velocity[0], w.velocity[1]);
+        for y in lattice(w.y[0], w.y[1], dx) {
+            // Hydrostatic pressure below the block's top, and the Tait density for it.
+            let rho = eos.density(eos.rho0 * g_down * (w.y[1] - y));
+            for x in lattice(w.x[0], w.x[1], dx) {
+                parts.push(Kind::Fluid, Vec2::new(x, y), vel, rho, rho * cell_area);
+            }
+        }
+    }
+
+    let (wid, hei) = (case.tank.width, case.tank.height);
+    let nl = case.wall_layers();
+    let thick = nl as f64 * dx;
+    let has = |s: Side| case.tank.walls.contains(&s);
+    let (left, right) = (has(Side::Left), has(Side::Right));
+    // Bottom and top rows reach under the side walls so that corners are filled.
+    let x0 = if left { -thick } else { 0.0 };
+    let x1 = if right { wid + thick } else { wid };
+    let wall_mass = eos.rho0 * dx * dx;
+    let mut wall = |p: Vec2| parts.push(Kind::Wall, p, Vec2::zeros(), eos.rho0, wall_mass);
+    for k in 0..nl {
+        let off = (k as f64 + 0.5) * dx;
+        if has(Side::Bottom) {
+            lattice(x0, x1, dx).for_each(|x| wall(Vec2::new(x, -off)));
+        }
+        if has(Side::Top) {
+            lattice(x0, x1, dx).for_each(|x| wall(Vec2::new(x, hei + off)));
+        }
+        for y in lattice(0.0, hei, dx) {
+            if left {
+                wall(Vec2::new(-off, y));
+            }
+            if right {
+                wall(Vec2::new(wid + off, y));
+            }
+        }
+    }
+    parts
+}
+
+/// Bytes held per particle by the solver (state, derivatives, cell list and
+/// scratch buffers), for memory estimates.
+pub const BYTES_PER_PARTICLE: usize = 8 * (2 * 4 + 3 + 1 + 2 + 2) + 1 + 4 * 3 + 8 * 2;

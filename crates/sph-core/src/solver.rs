@@ -1,0 +1,303 @@
+//! Time integration: position Verlet (drift-kick-drift), with the density
+//! drifted like a position, so that density and velocity leapfrog each other
+//! (the acoustic pair is then integrated symplectically, as in the kick-drift-kick
+//! scheme of Zhang, Rezavand & Hu 2020, JCP 404:109135, with its two passes):
+//!     x^{n+1/2}   = x^n + dt/2 (v^n + xsph),      rho^{n+1/2} = rho^n + dt/2 D^n
+//!     v^{n+1}     = v^n + dt a(x^{n+1/2}, rho^{n+1/2}, v^n)          (momentum pass)
+//!     x^{n+1}     = x^{n+1/2} + dt/2 (v^{n+1} + xsph)
+//!     D^{n+1}     = D(x^{n+1}, v^{n+1}),  rho^{n+1} = rho^{n+1/2} + dt/2 D^{n+1}  (density pass)
+//! Kicking density and velocity together from one pass (plain velocity Verlet
+//! with rho as a momentum) is not symplectic for the acoustic pair and grows a
+//! pressure oscillation: a still tank explodes within 0.1 s.
+//! The density pass reuses the cell list built at x^{n+1/2}; the particles move by
+//! at most cfl |v| h / (2 c0) << h in between, so at most pairs at the very edge
+//! of the support (where W and grad W vanish to third order) can be missed.
+//! The step dt is chosen from the state at n (see `timestep`).
+
+use crate::cells::CellList;
+use crate::config::{Case, CaseError, WallModel};
+use crate::diagnostics::{self, Instability};
+use crate::interaction::{self, Fields};
+use crate::params::Params;
+use crate::particles::{Kind, Particles, Scratch, Vec2};
+use crate::scene;
+use crate::timestep::StepLimits;
+use crate::walls::{self, WallState};
+use rayon::prelude::*;
+
+/// Density band outside which the run is declared unstable (x rho0).
+pub const DENSITY_BAND: (f64, f64) = (0.5, 2.0);
+
+pub struct Simulation {
+    pub params: Params,
+    pub particles: Particles,
+    pub time: f64,
+    pub step: u64,
+    /// The step the next call to [`Simulation::step`] takes.
+    pub dt: f64,
+    pub limits: StepLimits,
+    /// Pressure of each particle (sorted order, as `particles`).
+    pub pressure: Vec<f64>,
+    cells: CellList,
+    order: Vec<u32>,
+    scratch: Scratch,
+    wall: Vec<WallState>,
+    ghost: Vec<Vec2>,
+}
+
+impl Simulation {
+    /// Build the scene of a validated case and evaluate the initial derivatives.
+    pub fn new(case: &Case) -> Result<Self, CaseError> {
+        case.validate()?;
+        let params = Params::from_case(case);
+        let particles = scene::build_particles(case);
+        Ok(Self::from_particles(params, particles))
+    }
+
+    pub fn from_particles(params: Params, particles: Particles) -> Self {
+        let n = particles.len();
+        let mut sim = Simulation {
+            params,
+            particles,
+            time: 0.0,
+            step: 0,
+            dt: 0.0,
+            limits: StepLimits {
+                acoustic: 0.0,
+                force: 0.0,
+                viscous: 0.0,
+            },
+            pressure: vec![0.0; n],
+            cells: CellList::default(),
+            order: Vec::with_capacity(n),
+            scratch: Scratch::default(),
+            wall: vec![WallState::default(); n],
+            ghost: vec![Vec2::zeros(); n],
+        };
+        // Initial derivatives: the momentum pass sorts and gives |a| for the first dt.
+        sim.momentum_pass();
+        sim.density_pass();
+        sim.update_dt();
+        sim
+    }
+
+    /// Sort by cell, then compute the pressure, the wall states and the
+    /// momentum pass at the current state.
+    fn momentum_pass(&mut self) {
+        let prm = &self.params;
+        self.cells
+            .build(&self.particles.pos, prm.kernel.support(), &mut self.order);
+        self.particles.permute(&self.order, &mut self.scratch);
+        let pt = &mut self.particles;
+        let eos = prm.eos;
+        let dbc = prm.wall_model == WallModel::Dbc;
+        // Equation of state; DBC walls floor their density at rho0 (see walls.rs).
+        self.pressure
+            .par_iter_mut()
+            .zip(pt.rho.par_iter_mut())
+            .zip(pt.kind.par_iter())
+            .for_each(|((p, rho), k)| {
+                if dbc && *k == Kind::Wall && *rho < eos.rho0 {
+                    *rho = eos.rho0;
+                }
+                *p = eos.pressure(*rho);
+            });
+        match prm.wall_model {
+            WallModel::Adami => {
+                walls::adami_extrapolate(
+                    prm,
+                    &self.cells,
+                    &pt.pos,
+                    &pt.vel,
+                    &pt.kind,
+                    &self.pressure,
+                    &pt.rho,
+                    Vec2::zeros(),
+                    &mut self.wall,
+                );
+                let wall = &self.wall;
+                self.pressure
+                    .par_iter_mut()
+                    .zip(pt.rho.par_iter_mut())
+                    .zip(self.ghost.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(i, ((p, rho), gv))| {
+                        if pt.kind[i] == Kind::Wall {
+                            *p = wall[i].p;
+                            *rho = wall[i].rho;
+                            *gv = wall[i].ghost;
+                        }
+                    });
+            }
+            WallModel::Dbc => {
+                // A DBC wall shows its own (prescribed) velocity to the viscous term.
+                self.ghost
+                    .par_iter_mut()
+                    .zip(pt.vel.par_iter())
+                    .for_each(|(g, v)| *g = *v);
+            }
+        }
+        let fields = Fields {
+            pos: &pt.pos,
+            vel: &pt.vel,
+            rho: &pt.rho,
+            p: &self.pressure,
+            mass: &pt.mass,
+            kind: &pt.kind,
+            ghost: &self.ghost,
+        };
+        interaction::forces(prm, &self.cells, &fields, &mut pt.acc, &mut pt.xsph);
+    }
+
+    /// Continuity (and density diffusion) at the current state, on the cell list
+    /// of the last momentum pass.
+    fn density_pass(&mut self) {
+        let pt = &mut self.particles;
+        let fields = Fields {
+            pos: &pt.pos,
+            vel: &pt.vel,
+            rho: &pt.rho,
+            p: &self.pressure,
+            mass: &pt.mass,
+            kind: &pt.kind,
+            ghost: &self.ghost,
+        };
+        interaction::density_rate(&self.params, &self.cells, &fields, &mut pt.drho);
+    }
+
+    /// Drift the density by `tau` D (fluid, and DBC walls).
+    fn drift_density(&mut self, tau: f64) {
+        let dbc = self.params.wall_model == WallModel::Dbc;
+        let pt = &mut self.particles;
+        pt.rho
+            .par_iter_mut()
+            .zip(pt.drho.par_iter())
+            .zip(pt.kind.par_iter())
+            .for_each(|((rho, dr), k)| {
+                if k.is_fluid() || dbc {
+                    *rho += dr * tau;
+                }
+            });
+    }
+
+    /// Drift fluid positions by `tau` (v + xsph).
+    fn drift_positions(&mut self, tau: f64) {
+        let pt = &mut self.particles;
+        pt.pos
+            .par_iter_mut()
+            .zip(pt.vel.par_iter())
+            .zip(pt.xsph.par_iter())
+            .zip(pt.kind.par_iter())
+            .for_each(|(((x, v), xs), k)| {
+                if k.is_fluid() {
+                    *x += (v + xs) * tau;
+                }
+            });
+    }
+
+    fn check(&self, step: u64, time: f64) -> Result<(), Instability> {
+        diagnostics::check_state(
+            &self.particles,
+            self.params.eos.rho0,
+            DENSITY_BAND,
+            step,
+            time,
+        )
+    }
+
+    fn update_dt(&mut self) {
+        let (vmax, amax) = diagnostics::max_speed_and_acc(&self.particles);
+        self.limits = StepLimits::new(&self.params, vmax, amax);
+        self.dt = self.limits.dt();
+    }
+
+    /// Advance one step of size `self.dt`, then choose the next step.
+    pub fn step(&mut self) -> Result<(), Instability> {
+        let dt = self.dt;
+        let half = 0.5 * dt;
+        self.drift_density(half);
+        self.drift_positions(half);
+        // Stop before a non-finite position reaches the cell list.
+        self.check(self.step + 1, self.time + half)?;
+        self.momentum_pass();
+        let pt = &mut self.particles;
+        pt.vel
+            .par_iter_mut()
+            .zip(pt.acc.par_iter())
+            .zip(pt.kind.par_iter())
+            .for_each(|((v, a), k)| {
+                if k.is_fluid() {
+                    *v += a * dt;
+                }
+            });
+        self.drift_positions(half);
+        self.density_pass();
+        self.drift_density(half);
+        self.time += dt;
+        self.step += 1;
+        self.check(self.step, self.time)?;
+        self.update_dt();
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(Instability {
+                quantity: format!("time step collapsed to {:e} s", self.dt),
+                step: self.step,
+                time: self.time,
+                count: 0,
+                offenders: vec![],
+            });
+        }
+        Ok(())
+    }
+
+    /// Kinetic energy of the fluid (J/m).
+    pub fn kinetic_energy(&self) -> f64 {
+        diagnostics::kinetic_energy(&self.particles)
+    }
+
+    pub fn max_density_error(&self) -> f64 {
+        diagnostics::max_density_error(&self.particles, self.params.eos.rho0)
+    }
+
+    /// A copy of the particle state ordered by id (stable across reordering).
+    pub fn frame(&self) -> Frame {
+        let pt = &self.particles;
+        let n = pt.len();
+        let mut f = Frame {
+            time: self.time,
+            step: self.step,
+            pos: vec![Vec2::zeros(); n],
+            vel: vec![Vec2::zeros(); n],
+            rho: vec![0.0; n],
+            p: vec![0.0; n],
+            kind: vec![0; n],
+            id: (0..n as u32).collect(),
+        };
+        for i in 0..n {
+            let k = pt.id[i] as usize;
+            f.pos[k] = pt.pos[i];
+            f.vel[k] = pt.vel[i];
+            f.rho[k] = pt.rho[i];
+            f.p[k] = self.pressure[i];
+            f.kind[k] = pt.kind[i] as u8;
+        }
+        f
+    }
+
+    /// The cell list of the last evaluation (for probes and post-processing).
+    pub fn cells(&self) -> &CellList {
+        &self.cells
+    }
+}
+
+/// Particle state at one instant, ordered by particle id.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    pub time: f64,
+    pub step: u64,
+    pub pos: Vec<Vec2>,
+    pub vel: Vec<Vec2>,
+    pub rho: Vec<f64>,
+    pub p: Vec<f64>,
+    pub kind: Vec<u8>,
+    pub id: Vec<u32>,
+}

@@ -1,0 +1,49 @@
+//! Viscous terms.
+
+use crate::particles::Vec2;
+
+/// Laminar viscosity (Morris, Fox & Zhu 1997 in the form of Lo & Shao 2002):
+///     dv_a/dt = sum_b m_b 4 nu / (rho_a + rho_b) (r_ab . grad_a W_ab) / (r^2 + eta^2) v_ab
+/// With rho_a = rho_b this is Morris' sum m_b (mu_a + mu_b)/(rho_a rho_b) ..., whose
+/// continuum limit is nu laplacian(v). (A factor 2 nu in place of 4 nu would give half
+/// the physical viscosity.) eta^2 = 0.01 h^2 keeps r -> 0 finite.
+#[inline]
+pub fn laminar(
+    m_b: f64,
+    nu: f64,
+    rho_a: f64,
+    rho_b: f64,
+    r_ab: &Vec2,
+    v_ab: &Vec2,
+    grad: &Vec2,
+    eta2: f64,
+) -> Vec2 {
+    let r2 = r_ab.norm_squared();
+    v_ab * (m_b * 4.0 * nu / (rho_a + rho_b) * r_ab.dot(grad) / (r2 + eta2))
+}
+
+/// Monaghan (1992) artificial viscosity, active for approaching pairs only:
+///     Pi_ab = -alpha c0 mu_ab / rho_mean,  mu_ab = h v_ab . r_ab / (r^2 + eta^2)  (v_ab . r_ab < 0)
+///     dv_a/dt = - sum_b m_b Pi_ab grad_a W_ab
+/// Its equivalent kinematic viscosity in 2D is alpha h c0 / 8.
+#[inline]
+pub fn artificial(
+    m_b: f64,
+    alpha: f64,
+    c0: f64,
+    h: f64,
+    rho_a: f64,
+    rho_b: f64,
+    r_ab: &Vec2,
+    v_ab: &Vec2,
+    grad: &Vec2,
+    eta2: f64,
+) -> Vec2 {
+    let vr = v_ab.dot(r_ab);
+    if vr >= 0.0 {
+        return Vec2::zeros();
+    }
+    let mu = h * vr / (r_ab.norm_squared() + eta2);
+    let pi = -alpha * c0 * mu / (0.5 * (rho_a + rho_b));
+    grad * (-m_b * pi)
+}

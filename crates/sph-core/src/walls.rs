@@ -1,0 +1,83 @@
+//! Wall boundary models.
+//!
+//! Adami, Hu & Adams (2012), "A generalized wall boundary condition for
+//! smoothed particle hydrodynamics", JCP 231:7057, eq. 27-28 and 22-23:
+//!     p_w = [ sum_f p_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf ] / sum_f W_wf
+//!     rho_w = EOS^-1(p_w),     v_ghost = 2 v_w - sum_f v_f W_wf / sum_f W_wf
+//! The wall pressure carries the hydrostatic gradient (and, for a moving wall, its
+//! acceleration) across the wall, so a still column neither leaks nor leaves a gap.
+//!
+//! Dynamic boundary particles (Crespo et al. 2007): wall particles obey the
+//! continuity equation and the EOS like fluid but do not move. Their density is
+//! floored at rho0 here so that a wall never attracts fluid (as PySPH's
+//! Tait-with-hydrostatic-correction does).
+
+use crate::cells::CellList;
+use crate::params::Params;
+use crate::particles::{Kind, Vec2};
+use rayon::prelude::*;
+
+/// Extrapolated wall state: pressure, density, ghost velocity.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct WallState {
+    pub p: f64,
+    pub rho: f64,
+    pub ghost: Vec2,
+}
+
+/// Wall pressure, density and ghost velocity by Adami extrapolation, written to
+/// `out` (one entry per particle, only walls filled; reused between steps).
+/// `acc_wall` is the walls' own acceleration (zero for fixed tank walls).
+pub fn adami_extrapolate(
+    prm: &Params,
+    cells: &CellList,
+    pos: &[Vec2],
+    vel: &[Vec2],
+    kind: &[Kind],
+    p: &[f64],
+    rho: &[f64],
+    acc_wall: Vec2,
+    out: &mut [WallState],
+) {
+    let s2 = prm.kernel.support().powi(2);
+    let g = prm.gravity;
+    out.par_iter_mut().enumerate().for_each(|(w, o)| {
+        if kind[w] != Kind::Wall {
+            return;
+        }
+        let (mut sw, mut spw) = (0.0, 0.0);
+        let mut srw = Vec2::zeros();
+        let mut svw = Vec2::zeros();
+        for range in cells.neighbour_ranges(cells.cell_of[w] as usize) {
+            for f in range {
+                if kind[f] != Kind::Fluid {
+                    continue;
+                }
+                let r_wf = pos[w] - pos[f];
+                let r2 = r_wf.norm_squared();
+                if r2 >= s2 {
+                    continue;
+                }
+                let wk = prm.kernel.w(r2.sqrt());
+                sw += wk;
+                spw += p[f] * wk;
+                srw += r_wf * (rho[f] * wk);
+                svw += vel[f] * wk;
+            }
+        }
+        *o = if sw > 0.0 {
+            let pw = (spw + (g - acc_wall).dot(&srw)) / sw;
+            WallState {
+                p: pw,
+                rho: prm.eos.density(pw),
+                ghost: vel[w] * 2.0 - svw / sw,
+            }
+        } else {
+            WallState {
+                p: 0.0,
+                rho: prm.eos.rho0,
+                ghost: vel[w],
+            }
+        };
+    });
+}

@@ -1,0 +1,147 @@
+//! HDF5 output, `results.h5`:
+//!
+//! ```text
+//! /                     attrs: program, version, case (resolved TOML), dx, h, c0
+//! /frames/NNNNNN        attrs: time, step
+//!     position (n, 2)  velocity (n, 2)  density (n)  pressure (n)  kind (n, u8)  id (n, u32)
+//! /series               time, step, dt, kinetic_energy, max_density_error (one row each)
+//! ```
+//! Particle arrays are ordered by id. The file is flushed after every frame so that
+//! a run that is killed leaves every completed frame readable.
+
+use hdf5::types::VarLenUnicode;
+use sph_core::Frame;
+use std::path::Path;
+
+pub use hdf5::Error as H5Error;
+
+/// One row of the global time series.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SeriesRow {
+    pub time: f64,
+    pub step: u64,
+    pub dt: f64,
+    pub kinetic_energy: f64,
+    pub max_density_error: f64,
+}
+
+pub struct H5Writer {
+    file: hdf5::File,
+    frames: hdf5::Group,
+    series: hdf5::Group,
+    n_series: usize,
+    pub n_frames: usize,
+}
+
+fn str_attr(loc: &hdf5::Location, name: &str, value: &str) -> hdf5::Result<()> {
+    let v: VarLenUnicode = value
+        .parse()
+        .map_err(|e| hdf5::Error::from(format!("{e}")))?;
+    loc.new_attr::<VarLenUnicode>()
+        .create(name)?
+        .write_scalar(&v)
+}
+
+const SERIES: [&str; 5] = ["time", "step", "dt", "kinetic_energy", "max_density_error"];
+
+impl H5Writer {
+    pub fn create(
+        path: &Path,
+        attrs: &[(&str, &str)],
+        scalars: &[(&str, f64)],
+    ) -> hdf5::Result<Self> {
+        let file = hdf5::File::create(path)?;
+        for (k, v) in attrs {
+            str_attr(&file, k, v)?;
+        }
+        for (k, v) in scalars {
+            file.new_attr::<f64>().create(*k)?.write_scalar(v)?;
+        }
+        let frames = file.create_group("frames")?;
+        let series = file.create_group("series")?;
+        for name in SERIES {
+            if name == "step" {
+                series
+                    .new_dataset::<u64>()
+                    .chunk(1024)
+                    .shape(0..)
+                    .create(name)?;
+            } else {
+                series
+                    .new_dataset::<f64>()
+                    .chunk(1024)
+                    .shape(0..)
+                    .create(name)?;
+            }
+        }
+        file.flush()?;
+        Ok(H5Writer {
+            file,
+            frames,
+            series,
+            n_series: 0,
+            n_frames: 0,
+        })
+    }
+
+    /// Append rows to the time series.
+    pub fn append_series(&mut self, rows: &[SeriesRow]) -> hdf5::Result<()> {
+        if rows.is_empty() {
+            return Ok(());
+        }
+        let (a, b) = (self.n_series, self.n_series + rows.len());
+        let put = |name: &str, vals: Vec<f64>| -> hdf5::Result<()> {
+            let ds = self.series.dataset(name)?;
+            ds.resize(b)?;
+            ds.write_slice(&vals, a..b)
+        };
+        put("time", rows.iter().map(|r| r.time).collect())?;
+        put("dt", rows.iter().map(|r| r.dt).collect())?;
+        put(
+            "kinetic_energy",
+            rows.iter().map(|r| r.kinetic_energy).collect(),
+        )?;
+        put(
+            "max_density_error",
+            rows.iter().map(|r| r.max_density_error).collect(),
+        )?;
+        let ds = self.series.dataset("step")?;
+        ds.resize(b)?;
+        ds.write_slice(&rows.iter().map(|r| r.step).collect::<Vec<u64>>(), a..b)?;
+        self.n_series = b;
+        Ok(())
+    }
+
+    /// Name of frame k inside /frames.
+    pub fn frame_name(k: usize) -> String {
+        format!("{k:06}")
+    }
+
+    pub fn write_frame(&mut self, f: &Frame) -> hdf5::Result<()> {
+        let g = self.frames.create_group(&Self::frame_name(self.n_frames))?;
+        g.new_attr::<f64>().create("time")?.write_scalar(&f.time)?;
+        g.new_attr::<u64>().create("step")?.write_scalar(&f.step)?;
+        let n = f.pos.len();
+        let flat =
+            |v: &[sph_core::Vec2]| -> Vec<f64> { v.iter().flat_map(|p| [p.x, p.y]).collect() };
+        let write2 = |name: &str, data: Vec<f64>| -> hdf5::Result<()> {
+            let arr = ndarray::Array2::from_shape_vec((n, 2), data).expect("n x 2");
+            g.new_dataset_builder().with_data(&arr).create(name)?;
+            Ok(())
+        };
+        write2("position", flat(&f.pos))?;
+        write2("velocity", flat(&f.vel))?;
+        g.new_dataset_builder()
+            .with_data(&f.rho)
+            .create("density")?;
+        g.new_dataset_builder().with_data(&f.p).create("pressure")?;
+        g.new_dataset_builder().with_data(&f.kind).create("kind")?;
+        g.new_dataset_builder().with_data(&f.id).create("id")?;
+        self.n_frames += 1;
+        self.file.flush()
+    }
+
+    pub fn flush(&self) -> hdf5::Result<()> {
+        self.file.flush()
+    }
+}

@@ -1,0 +1,58 @@
+//! `results.xdmf`: an XDMF 2 temporal collection that points into results.h5,
+//! so that ParaView (Xdmf3ReaderS or XDMF Reader) opens the frames as a time series
+//! of point clouds.
+
+use std::fmt::Write;
+
+/// One frame for the XDMF index: its time, its group name and particle count.
+pub struct XdmfFrame {
+    pub time: f64,
+    pub group: String,
+    pub n: usize,
+}
+
+pub fn render(h5_name: &str, frames: &[XdmfFrame]) -> String {
+    let mut s = String::new();
+    s.push_str("<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n");
+    s.push_str("<Xdmf Version=\"2.0\">\n <Domain>\n");
+    s.push_str("  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
+    for f in frames {
+        let n = f.n;
+        let path = |name: &str| format!("{h5_name}:/frames/{}/{name}", f.group);
+        let _ = writeln!(
+            s,
+            "   <Grid Name=\"frame{}\" GridType=\"Uniform\">",
+            f.group
+        );
+        let _ = writeln!(s, "    <Time Value=\"{:.9e}\"/>", f.time);
+        let _ = writeln!(s, "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{n}\" NodesPerElement=\"1\"/>");
+        let _ = writeln!(s, "    <Geometry GeometryType=\"XY\">");
+        let _ = writeln!(
+            s,
+            "     <DataItem Dimensions=\"{n} 2\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}</DataItem>",
+            path("position")
+        );
+        s.push_str("    </Geometry>\n");
+        for (name, dims, ty, prec, kind) in [
+            ("velocity", format!("{n} 2"), "Float", 8, "Vector"),
+            ("density", format!("{n}"), "Float", 8, "Scalar"),
+            ("pressure", format!("{n}"), "Float", 8, "Scalar"),
+            ("kind", format!("{n}"), "UChar", 1, "Scalar"),
+            ("id", format!("{n}"), "UInt", 4, "Scalar"),
+        ] {
+            let _ = writeln!(
+                s,
+                "    <Attribute Name=\"{name}\" AttributeType=\"{kind}\" Center=\"Node\">"
+            );
+            let _ = writeln!(
+                s,
+                "     <DataItem Dimensions=\"{dims}\" NumberType=\"{ty}\" Precision=\"{prec}\" Format=\"HDF\">{}</DataItem>",
+                path(name)
+            );
+            s.push_str("    </Attribute>\n");
+        }
+        s.push_str("   </Grid>\n");
+    }
+    s.push_str("  </Grid>\n </Domain>\n</Xdmf>\n");
+    s
+}

@@ -1,0 +1,245 @@
+//! The case files, the command line and the output folder: every shipped case
+//! checks, bad input is refused with a message naming the key and writes
+//! nothing, results do not depend on the thread count, and a run leaves
+//! results.h5 / results.xdmf / summary.json as documented.
+
+mod common;
+
+use sph_core::Simulation;
+use std::process::Command;
+
+fn sph(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sph"))
+        .args(args)
+        .current_dir(common::root())
+        .output()
+        .expect("sph runs")
+}
+
+#[test]
+fn shipped_cases_check() {
+    for entry in std::fs::read_dir(common::root().join("cases")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let out = sph(&["check", path.to_str().unwrap()]);
+            let text = String::from_utf8_lossy(&out.stdout);
+            assert!(
+                out.status.success(),
+                "{}: {}",
+                path.display(),
+                String::from_utf8_lossy(&out.stderr)
+            );
+            assert!(
+                text.contains("particles") && text.contains("first dt"),
+                "{text}"
+            );
+        }
+    }
+}
+
+/// (what is wrong, case text or override, words the message must contain)
+fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
+    let good = std::fs::read_to_string(common::case_path("hydrostatic.toml")).unwrap();
+    let set = |s: &str| vec![s.to_string()];
+    vec![
+        (
+            "syntax error",
+            good.replace("[tank]", "[tank"),
+            vec![],
+            "TOML",
+        ),
+        (
+            "unknown key",
+            good.replace("width = 1.0", "width = 1.0\nwidht = 2.0"),
+            vec![],
+            "widht",
+        ),
+        (
+            "wrong type",
+            good.replace("width = 1.0", "width = \"wide\""),
+            vec![],
+            "width",
+        ),
+        (
+            "negative spacing",
+            good.clone(),
+            set("resolution.dx=-0.01"),
+            "resolution.dx",
+        ),
+        (
+            "zero spacing",
+            good.clone(),
+            set("resolution.dx=0"),
+            "resolution.dx",
+        ),
+        (
+            "huge spacing",
+            good.clone(),
+            set("resolution.dx=5"),
+            "resolution.dx",
+        ),
+        (
+            "block outside the tank",
+            good.replace("x = [0.0, 1.0]", "x = [0.0, 1.5]"),
+            vec![],
+            "water[0]",
+        ),
+        (
+            "empty fluid",
+            good.replace("[[water]]\nx = [0.0, 1.0]\ny = [0.0, 0.5]", ""),
+            vec![],
+            "empty fluid",
+        ),
+        (
+            "unknown override",
+            good.clone(),
+            set("physics.viscosityy=1"),
+            "viscosityy",
+        ),
+        (
+            "override without =",
+            good.clone(),
+            set("resolution.dx"),
+            "key=value",
+        ),
+        ("nan value", good.clone(), set("time.end=nan"), "time.end"),
+        (
+            "bad enum",
+            good.clone(),
+            set("physics.kernel=gaussian"),
+            "kernel",
+        ),
+    ]
+}
+
+#[test]
+fn bad_input_is_refused_with_the_key_named_and_nothing_written() {
+    let dir = common::scratch("bad_inputs");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (what, text, overrides, needle) in bad_inputs() {
+        let case_file = dir.join("case.toml");
+        std::fs::write(&case_file, &text).unwrap();
+        let out_dir = dir.join("out");
+        let mut args = vec!["run".to_string(), case_file.display().to_string()];
+        args.extend(["--out".to_string(), out_dir.display().to_string()]);
+        for o in &overrides {
+            args.extend(["--set".to_string(), o.clone()]);
+        }
+        let a: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = sph(&a);
+        let err = String::from_utf8_lossy(&out.stderr);
+        println!("{what}: {}", err.trim());
+        assert!(!out.status.success(), "{what}: accepted");
+        assert!(
+            err.contains(needle),
+            "{what}: message does not name `{needle}`: {err}"
+        );
+        assert_eq!(err.trim().lines().count(), 1, "{what}: not one line: {err}");
+        assert!(!out_dir.exists(), "{what}: output written");
+        // `check` refuses it too.
+        let mut c = vec!["check", a[1]];
+        for o in &overrides {
+            c.extend(["--set", o.as_str()]);
+        }
+        assert!(!sph(&c).status.success(), "{what}: check accepted");
+    }
+}
+
+/// The same steps on one thread and on two give identical bits.
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let case = common::load("dam_break.toml", &["resolution.dx=0.05"]);
+            let mut sim = Simulation::new(&case).unwrap();
+            for _ in 0..300 {
+                sim.step().unwrap();
+            }
+            (sim.frame(), sim.kinetic_energy(), sim.dt)
+        })
+    };
+    let (f1, e1, d1) = run(1);
+    let (f2, e2, d2) = run(2);
+    assert!(f1.time > 0.0);
+    assert_eq!(f1, f2);
+    assert_eq!(e1.to_bits(), e2.to_bits());
+    assert_eq!(d1.to_bits(), d2.to_bits());
+}
+
+#[test]
+fn a_run_writes_hdf5_xdmf_and_summary() {
+    let out = common::scratch("run_output");
+    let o = out.display().to_string();
+    let r = sph(&[
+        "run",
+        "cases/dam_break.toml",
+        "--out",
+        &o,
+        "--set",
+        "resolution.dx=0.1",
+        "--set",
+        "time.end=0.1",
+        "--set",
+        "output.frame_interval=0.05",
+        "--threads",
+        "2",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+
+    let f = hdf5::File::open(out.join("results.h5")).unwrap();
+    let case: hdf5::types::VarLenUnicode = f.attr("case").unwrap().read_scalar().unwrap();
+    assert!(case.as_str().contains("dx = 0.1"));
+    let frames = f.group("frames").unwrap().member_names().unwrap();
+    assert_eq!(frames, vec!["000000", "000001", "000002"]);
+    let last = f.group("frames/000002").unwrap();
+    let t: f64 = last.attr("time").unwrap().read_scalar().unwrap();
+    assert!((t - 0.1).abs() < 1e-12, "last frame at {t}");
+    let pos = last.dataset("position").unwrap().read_2d::<f64>().unwrap();
+    let n = pos.shape()[0];
+    assert_eq!(pos.shape()[1], 2);
+    for name in ["density", "pressure"] {
+        assert_eq!(
+            last.dataset(name).unwrap().read_1d::<f64>().unwrap().len(),
+            n
+        );
+    }
+    let ids = last.dataset("id").unwrap().read_1d::<u32>().unwrap();
+    assert!(
+        ids.iter().enumerate().all(|(i, &id)| id as usize == i),
+        "frames are ordered by id"
+    );
+    let time = f.dataset("series/time").unwrap().read_1d::<f64>().unwrap();
+    let ke = f
+        .dataset("series/kinetic_energy")
+        .unwrap()
+        .read_1d::<f64>()
+        .unwrap();
+    assert!(time.len() >= 2 && time.len() == ke.len());
+    assert!(time.as_slice().unwrap().windows(2).all(|w| w[1] > w[0]));
+
+    let xdmf = std::fs::read_to_string(out.join("results.xdmf")).unwrap();
+    assert_eq!(xdmf.matches("<Grid Name=\"frame").count(), 3);
+    assert!(xdmf.contains("results.h5:/frames/000002/position"));
+
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["status"], "completed");
+    assert_eq!(s["particles"].as_u64().unwrap() as usize, n);
+    assert!(s["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+
+    // A second run into the same folder is refused without --overwrite.
+    let again = sph(&[
+        "run",
+        "cases/dam_break.toml",
+        "--out",
+        &o,
+        "--set",
+        "resolution.dx=0.1",
+    ]);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--overwrite"));
+}

@@ -1,0 +1,170 @@
+//! Physics validation at CI resolution: the hydrostatic tank and the dam break.
+//! Finer runs are documented in the README (Validation).
+
+mod common;
+
+use sph_core::{Kind, Simulation};
+
+/// Hydrostatic tank, cases/hydrostatic.toml at dx = H/20, run for 10 s.
+/// Reference: p = rho0 g (H - y) (the Tait profile differs from it by < 0.5 % at
+/// this c0, sph-methods.md F.2). Checks, after settling (t in [8, 10] s,
+/// pressure time-averaged over 20 samples and binned by depth in the
+/// tank's middle half):
+///   - every bin within 2 % of rho0 g H of the reference;
+///   - no particle leaves the tank or passes through a wall;
+///   - the kinetic energy decays: its mean over the last 2 s is below 5 % of
+///     its peak during the start-up transient.
+#[test]
+fn hydrostatic_tank_holds_the_pressure_profile() {
+    let case = common::load(
+        "hydrostatic.toml",
+        &["resolution.dx=0.025", "time.end=10.0"],
+    );
+    let (h_water, width) = (0.5, 1.0);
+    let g: f64 = 9.81;
+    let rho0 = case.fluid.rho0;
+    let mut sim = Simulation::new(&case).unwrap();
+    let nbins = 10;
+    let mut sum = vec![0.0; nbins];
+    let mut cnt = vec![0usize; nbins];
+    let mut ke_peak: f64 = 0.0;
+    let (mut ke_late, mut n_late) = (0.0, 0);
+    let mut next_sample = 8.0;
+    while sim.time < 10.0 {
+        sim.step().unwrap();
+        let ke = sim.kinetic_energy();
+        ke_peak = ke_peak.max(ke);
+        if sim.time >= 8.0 {
+            ke_late += ke;
+            n_late += 1;
+        }
+        if sim.time >= next_sample {
+            next_sample += 0.1;
+            let f = sim.frame();
+            for i in 0..f.pos.len() {
+                let (x, y) = (f.pos[i].x, f.pos[i].y);
+                if f.kind[i] != Kind::Fluid as u8 || !(0.25..0.75).contains(&(x / width)) {
+                    continue;
+                }
+                let b = ((y / h_water) * nbins as f64)
+                    .floor()
+                    .clamp(0.0, nbins as f64 - 1.0) as usize;
+                // Compare the deviation from the reference at the particle itself.
+                sum[b] += f.p[i] - rho0 * g * (h_water - y);
+                cnt[b] += 1;
+            }
+        }
+    }
+    let scale = rho0 * g * h_water;
+    let mut worst: f64 = 0.0;
+    for b in 0..nbins {
+        assert!(cnt[b] > 0, "bin {b} empty");
+        let err = sum[b] / cnt[b] as f64 / scale;
+        println!(
+            "depth bin {b}: mean deviation {:+.3} % of rho g H",
+            100.0 * err
+        );
+        worst = worst.max(err.abs());
+    }
+    println!("hydrostatic: worst bin {:.3} % of rho g H", 100.0 * worst);
+    assert!(
+        worst < 0.02,
+        "pressure profile off by {:.2} % of rho g H",
+        100.0 * worst
+    );
+
+    let f = sim.frame();
+    let dx = case.resolution.dx;
+    for i in 0..f.pos.len() {
+        if f.kind[i] == Kind::Fluid as u8 {
+            let p = f.pos[i];
+            assert!(
+                p.x > 0.0 && p.x < width && p.y > 0.0,
+                "particle {} left the tank: ({}, {})",
+                f.id[i],
+                p.x,
+                p.y
+            );
+            // No gap: the wall keeps particles about dx/2 from its face, not 2h.
+            assert!(
+                p.y > 0.2 * dx,
+                "particle {} too close to the floor",
+                f.id[i]
+            );
+        }
+    }
+    let ke_late = ke_late / n_late as f64;
+    println!("kinetic energy: peak {ke_peak:.3e} J/m, mean over the last 2 s {ke_late:.3e} J/m");
+    assert!(ke_late < 0.05 * ke_peak, "kinetic energy did not decay");
+}
+
+/// Dam break, cases/dam_break.toml at dx = a/25. The surge front Z = x/a against
+/// T = t sqrt(2g/a) up to T = 2.95 (the front reaches the far wall at Z = 4 near T = 3).
+///
+/// References (sph-methods.md F.1): Koshizuka & Oka (1996) give both their MPS
+/// simulation and their experiment; Martin & Moyce (1952) the experiment (a = 2.25 in).
+/// Inviscid particle methods run ahead of the experiments, whose gate took a
+/// finite time to lift; the MPS front of the same paper is the like-for-like
+/// reference and must agree within 10 %. Against the experiments the front is
+/// checked within 25 % and the deviations printed for the record.
+#[test]
+fn dam_break_front_follows_the_references() {
+    let case = common::load("dam_break.toml", &["resolution.dx=0.04"]);
+    let a: f64 = 1.0;
+    let g: f64 = 9.81;
+    let dx = case.resolution.dx;
+    let t_scale = (2.0 * g / a).sqrt();
+    let mut sim = Simulation::new(&case).unwrap();
+    let mut history: Vec<(f64, f64)> = vec![(0.0, 1.0)];
+    while sim.time * t_scale < 2.95 {
+        sim.step().unwrap();
+        let p = &sim.particles;
+        let front = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid)
+            .map(|i| p.pos[i].x)
+            .fold(f64::MIN, f64::max)
+            + 0.5 * dx;
+        history.push((sim.time * t_scale, front / a));
+    }
+    let z_at = |t: f64| -> f64 {
+        let k = history.partition_point(|&(tt, _)| tt < t);
+        let (t0, z0) = history[k - 1];
+        let (t1, z1) = history[k];
+        z0 + (z1 - z0) * (t - t0) / (t1 - t0)
+    };
+    let check = |name: &str, t: &[f64], z: &[f64], tol: f64| {
+        let mut worst: f64 = 0.0;
+        for (&ti, &zi) in t.iter().zip(z) {
+            if ti > 2.95 {
+                continue;
+            }
+            let zs = z_at(ti);
+            let err = (zs - zi) / zi;
+            println!(
+                "{name}: T = {ti:.3}  Z = {zs:.3} (ref {zi:.3}, {:+.1} %)",
+                100.0 * err
+            );
+            worst = worst.max(err.abs());
+        }
+        println!("{name}: worst {:.1} %", 100.0 * worst);
+        assert!(worst < tol, "{name}: front off by {:.1} %", 100.0 * worst);
+    };
+    check(
+        "Koshizuka & Oka MPS",
+        &[0.416, 0.778, 1.226, 1.536, 2.043, 2.278, 2.604, 2.943],
+        &[1.091, 1.351, 1.771, 2.100, 2.707, 3.004, 3.481, 3.997],
+        0.10,
+    );
+    check(
+        "Koshizuka & Oka experiment",
+        &[0.381, 0.769, 1.153, 1.537, 1.935, 2.323, 2.719],
+        &[1.111, 1.252, 1.505, 1.892, 2.241, 2.615, 3.003],
+        0.25,
+    );
+    check(
+        "Martin & Moyce experiment",
+        &[0.832, 1.219, 1.997, 2.547],
+        &[1.217, 1.474, 2.292, 2.995],
+        0.25,
+    );
+}
