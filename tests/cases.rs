@@ -243,3 +243,48 @@ fn a_run_writes_hdf5_xdmf_and_summary() {
     assert!(!again.status.success());
     assert!(String::from_utf8_lossy(&again.stderr).contains("--overwrite"));
 }
+
+/// A run killed with SIGKILL mid-way leaves every completed frame readable.
+#[test]
+fn a_killed_run_leaves_readable_frames() {
+    let out = common::scratch("killed_run");
+    let o = out.display().to_string();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_sph"))
+        .args([
+            "run",
+            "cases/dam_break.toml",
+            "--out",
+            &o,
+            "--set",
+            "resolution.dx=0.03",
+            "--set",
+            "output.frame_interval=0.002",
+        ])
+        .current_dir(common::root())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait for a few frames to be indexed, then kill without warning.
+    let xdmf = out.join("results.xdmf");
+    let start = std::time::Instant::now();
+    loop {
+        let n = std::fs::read_to_string(&xdmf)
+            .map(|s| s.matches("<Grid Name=\"frame").count())
+            .unwrap_or(0);
+        if n >= 5 {
+            break;
+        }
+        assert!(start.elapsed().as_secs() < 120, "run made no frames");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let f = hdf5::File::open(out.join("results.h5")).unwrap();
+    let frames = f.group("frames").unwrap().member_names().unwrap();
+    assert!(frames.len() >= 5, "{} frames", frames.len());
+    for name in &frames {
+        let g = f.group(&format!("frames/{name}")).unwrap();
+        let pos = g.dataset("position").unwrap().read_2d::<f64>().unwrap();
+        assert!(pos.iter().all(|x| x.is_finite()));
+    }
+}

@@ -168,3 +168,68 @@ fn dam_break_front_follows_the_references() {
         0.25,
     );
 }
+
+/// Every wall model and density-diffusion variant holds a still column: 2 s of
+/// the hydrostatic tank at dx = H/10, no particle leaves the tank, the density
+/// stays within 1 % of the hydrostatic start (c0 = 10 sqrt(2 g H) allows ~1 %),
+/// and the bottom-row pressure, averaged over the last 0.5 s, lies within 5 %
+/// of rho g H (extrapolated to the floor). DBC walls are known to push the fluid
+/// off with a boundary layer and noisy pressure (Crespo et al. 2007; English et
+/// al. 2022): measured +10 % here, checked within 15 %. The plain Molteni term
+/// diffuses the hydrostatic density gradient itself, which is why the Fourtakas
+/// and Antuono forms exist: measured -6.7 % after 2 s, checked within 10 %.
+#[test]
+fn wall_models_and_diffusion_variants_hold_a_still_column() {
+    for (set, tol) in [
+        ("physics.wall_model=dbc", 0.15),
+        ("physics.density_diffusion=molteni", 0.10),
+        ("physics.density_diffusion=fourtakas", 0.05),
+        ("physics.density_diffusion=antuono", 0.05),
+        ("physics.kernel=cubic_spline", 0.05),
+    ] {
+        let case = common::load(
+            "hydrostatic.toml",
+            &["resolution.dx=0.05", "time.end=2.0", set],
+        );
+        let rho0 = case.fluid.rho0;
+        let mut sim = Simulation::new(&case).unwrap();
+        let rho_start: Vec<f64> = sim.frame().rho;
+        let mut bottom = (0.0, 0);
+        while sim.time < 2.0 {
+            sim.step().unwrap_or_else(|e| panic!("{set}: {e}"));
+            if sim.time > 1.5 {
+                let f = sim.frame();
+                for i in 0..f.pos.len() {
+                    if f.kind[i] == Kind::Fluid as u8 && f.pos[i].y < 0.05 {
+                        bottom.0 += f.p[i] + rho0 * 9.81 * f.pos[i].y;
+                        bottom.1 += 1;
+                    }
+                }
+            }
+        }
+        let f = sim.frame();
+        for i in 0..f.pos.len() {
+            if f.kind[i] != Kind::Fluid as u8 {
+                continue;
+            }
+            let p = f.pos[i];
+            assert!(
+                p.x > 0.0 && p.x < 1.0 && p.y > 0.0,
+                "{set}: particle {} left",
+                f.id[i]
+            );
+            let drho = (f.rho[i] - rho_start[i]).abs() / rho0;
+            assert!(
+                drho < 0.01,
+                "{set}: density of {} moved by {drho:.4}",
+                f.id[i]
+            );
+        }
+        let pb = bottom.0 / bottom.1 as f64 / (rho0 * 9.81 * 0.5);
+        println!("{set}: bottom pressure {pb:.4} rho g H");
+        assert!(
+            (pb - 1.0).abs() < tol,
+            "{set}: bottom pressure {pb:.4} rho g H"
+        );
+    }
+}

@@ -97,6 +97,9 @@ impl Monitor for Reporter {
 
 fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
     let case = load_case(case_path, set)?;
+    for w in case.warnings() {
+        eprintln!("warning: {w}");
+    }
     let parts = scene::build_particles(&case);
     let sim = Simulation::new(&case)?;
     let prm = &sim.params;
@@ -154,6 +157,9 @@ fn main() -> ExitCode {
             overwrite,
         } => (|| -> Result<()> {
             let c = load_case(&case, &set)?;
+            for w in c.warnings() {
+                eprintln!("warning: {w}");
+            }
             let opts = RunOptions {
                 out: out.clone(),
                 threads,

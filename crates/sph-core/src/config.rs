@@ -106,6 +106,10 @@ pub enum DensityDiffusion {
     /// Molteni & Colagrossi with the hydrostatic part removed (Fourtakas et al. 2019),
     /// so that a still water column is not diffused towards uniform density.
     Fourtakas,
+    /// Antuono et al. (2010): the Molteni term less the renormalised density
+    /// gradients, so that any linear density field (hydrostatics among them) is
+    /// left alone. One extra neighbour pass.
+    Antuono,
 }
 
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
@@ -440,6 +444,21 @@ impl Case {
             return Err(CaseError::new("output.series_every", "must be at least 1"));
         }
         Ok(())
+    }
+
+    /// Settings that are valid but likely to spoil the result, as messages.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        let ratio = self.c0() / self.max_speed();
+        if ratio < 10.0 {
+            w.push(format!(
+                "fluid.c0: {:.3} m/s is only {ratio:.1} x the expected fastest speed {:.3} m/s; \
+                 below 10 x, density errors beyond 1 % are expected (Monaghan 1994)",
+                self.c0(),
+                self.max_speed()
+            ));
+        }
+        w
     }
 
     /// The highest water surface above the tank bottom (m).

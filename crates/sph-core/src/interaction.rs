@@ -95,7 +95,15 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
 
 /// The density pass: continuity and density diffusion, at (x^{n+1}, v^{n+1}).
 /// DBC walls also evolve a density, from their fluid neighbours.
-pub fn density_rate(prm: &Params, cells: &CellList, f: &Fields, drho: &mut [f64]) {
+/// `grad_rho` holds the renormalised density gradients for the Antuono form
+/// (see [`density_gradients`]); other forms ignore it.
+pub fn density_rate(
+    prm: &Params,
+    cells: &CellList,
+    f: &Fields,
+    grad_rho: &[Vec2],
+    drho: &mut [f64],
+) {
     let s2 = prm.kernel.support().powi(2);
     let eta2 = prm.eta2;
     let g = prm.gravity;
@@ -145,10 +153,56 @@ pub fn density_rate(prm: &Params, cells: &CellList, f: &Fields, drho: &mut [f64]
                                 delta_h_c0, rho_a, rho_b, rho_h, m_b, &r_ab, &grad, eta2,
                             );
                         }
+                        DensityDiffusion::Antuono => {
+                            dr += diffusion::molteni(
+                                delta_h_c0, rho_a, rho_b, 0.0, m_b, &r_ab, &grad, eta2,
+                            );
+                            dr += diffusion::antuono_correction(
+                                delta_h_c0,
+                                &grad_rho[a],
+                                &grad_rho[b],
+                                m_b,
+                                rho_b,
+                                &grad,
+                            );
+                        }
                     }
                 }
             }
         }
         *drho_a = dr;
+    });
+}
+
+/// Renormalised density gradients of the fluid (Antuono et al. 2010), over
+/// fluid neighbours only.
+pub fn density_gradients(prm: &Params, cells: &CellList, f: &Fields, out: &mut [Vec2]) {
+    let s2 = prm.kernel.support().powi(2);
+    out.par_iter_mut().enumerate().for_each(|(a, g_a)| {
+        if f.kind[a] != Kind::Fluid {
+            *g_a = Vec2::zeros();
+            return;
+        }
+        let (mut m, mut g) = ([0.0; 4], Vec2::zeros());
+        for range in cells.neighbour_ranges(cells.cell_of[a] as usize) {
+            for b in range {
+                if f.kind[b] != Kind::Fluid || b == a {
+                    continue;
+                }
+                let r_ab = f.pos[a] - f.pos[b];
+                let r2 = r_ab.norm_squared();
+                if r2 >= s2 {
+                    continue;
+                }
+                let grad = r_ab * prm.kernel.f(r2.sqrt());
+                let (dm, dg) =
+                    diffusion::gradient_pair(f.rho[a], f.rho[b], f.mass[b], &r_ab, &grad);
+                for q in 0..4 {
+                    m[q] += dm[q];
+                }
+                g += dg;
+            }
+        }
+        *g_a = diffusion::renormalised_gradient(m, g);
     });
 }

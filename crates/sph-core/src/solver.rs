@@ -15,7 +15,7 @@
 //! The step dt is chosen from the state at n (see `timestep`).
 
 use crate::cells::CellList;
-use crate::config::{Case, CaseError, WallModel};
+use crate::config::{Case, CaseError, DensityDiffusion, WallModel};
 use crate::diagnostics::{self, Instability};
 use crate::interaction::{self, Fields};
 use crate::params::Params;
@@ -43,6 +43,8 @@ pub struct Simulation {
     scratch: Scratch,
     wall: Vec<WallState>,
     ghost: Vec<Vec2>,
+    /// Renormalised density gradients (Antuono diffusion only).
+    grad_rho: Vec<Vec2>,
 }
 
 impl Simulation {
@@ -73,6 +75,7 @@ impl Simulation {
             scratch: Scratch::default(),
             wall: vec![WallState::default(); n],
             ghost: vec![Vec2::zeros(); n],
+            grad_rho: Vec::new(),
         };
         // Initial derivatives: the momentum pass sorts and gives |a| for the first dt.
         sim.momentum_pass();
@@ -162,7 +165,17 @@ impl Simulation {
             kind: &pt.kind,
             ghost: &self.ghost,
         };
-        interaction::density_rate(&self.params, &self.cells, &fields, &mut pt.drho);
+        if self.params.diffusion == DensityDiffusion::Antuono {
+            self.grad_rho.resize(pt.len(), Vec2::zeros());
+            interaction::density_gradients(&self.params, &self.cells, &fields, &mut self.grad_rho);
+        }
+        interaction::density_rate(
+            &self.params,
+            &self.cells,
+            &fields,
+            &self.grad_rho,
+            &mut pt.drho,
+        );
     }
 
     /// Drift the density by `tau` D (fluid, and DBC walls).

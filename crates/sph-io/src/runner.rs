@@ -63,6 +63,8 @@ pub struct Summary {
     pub particle_steps_per_second: f64,
     pub threads: usize,
     pub version: String,
+    /// Warnings about the case (see `Case::warnings`).
+    pub warnings: Vec<String>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -240,6 +242,7 @@ fn run_in_pool(
         particle_steps_per_second: sim.step as f64 * n as f64 / loop_secs.max(1e-9),
         threads,
         version: VERSION.to_string(),
+        warnings: case.warnings(),
     };
     let sj = opts.out.join("summary.json");
     std::fs::write(

@@ -3,8 +3,13 @@
 //! Molteni & Colagrossi (2009): psi_ab = 2 (rho_a - rho_b) r_ab / (r^2 + eta^2).
 //! Fourtakas et al. (2019) subtract the hydrostatic density difference
 //!     rho^H_ab = rho0 [(1 + rho0 g.r_ab / B)^(1/gamma) - 1]
-//! so that a still, stratified column is an equilibrium of the term. Applied
-//! between fluid particles of one phase only.
+//! so that a still, stratified column is an equilibrium of the term.
+//! Antuono et al. (2010, CPC 181:532) subtract the renormalised gradients instead:
+//!     psi_ab = 2 (rho_a - rho_b) r_ab / r^2 - (<grad rho>_a + <grad rho>_b)
+//!     <grad rho>_a = L_a sum_b (rho_b - rho_a) grad_a W_ab V_b,
+//!     L_a = [ sum_b (r_b - r_a) (x) grad_a W_ab V_b ]^-1
+//! which vanishes for any linear density field. Applied between fluid particles
+//! of one phase only.
 
 use crate::particles::Vec2;
 
@@ -33,4 +38,99 @@ pub fn hydrostatic_difference(rho0: f64, gamma: f64, rho0_over_b: f64, g_dot_rab
     // Hydrostatics: p_a - p_b = rho0 g . r_ab; Tait inverted about rho0.
     let x = 1.0 + rho0_over_b * g_dot_rab;
     rho0 * (x.max(1e-6).powf(1.0 / gamma) - 1.0)
+}
+
+/// The Antuono correction of one pair: -(g_a + g_b) . grad_a W_ab V_b, times delta h c0.
+#[inline]
+pub fn antuono_correction(
+    delta_h_c0: f64,
+    g_a: &Vec2,
+    g_b: &Vec2,
+    m_b: f64,
+    rho_b: f64,
+    grad: &Vec2,
+) -> f64 {
+    -delta_h_c0 * (g_a + g_b).dot(grad) * (m_b / rho_b)
+}
+
+/// One pair's contributions to the renormalisation matrix sum_b (r_b - r_a) (x) grad W V_b
+/// (returned as [m00, m01, m10, m11]) and to sum_b (rho_b - rho_a) grad W V_b.
+#[inline]
+pub fn gradient_pair(
+    rho_a: f64,
+    rho_b: f64,
+    m_b: f64,
+    r_ab: &Vec2,
+    grad: &Vec2,
+) -> ([f64; 4], Vec2) {
+    let v_b = m_b / rho_b;
+    let d = -r_ab; // r_b - r_a
+    (
+        [
+            d.x * grad.x * v_b,
+            d.x * grad.y * v_b,
+            d.y * grad.x * v_b,
+            d.y * grad.y * v_b,
+        ],
+        grad * ((rho_b - rho_a) * v_b),
+    )
+}
+
+/// <grad rho>_a = L_a g from the summed matrix M and vector g. Where M is near
+/// singular (a particle with few neighbours, at the free surface), the plain
+/// sum is used: det(M) is 1 in a full support.
+#[inline]
+pub fn renormalised_gradient(m: [f64; 4], g: Vec2) -> Vec2 {
+    // The gradient is L g with L = M^-1, M_ij = sum d_i grad_j V: (M^T)^-1 applies to g
+    // as sum_j (rho_b - rho_a) grad_j = sum_i M_ij G_i for a linear field G.
+    let det = m[0] * m[3] - m[1] * m[2];
+    if det.abs() < 0.1 {
+        return g;
+    }
+    // Solve M^T G = g.
+    let (a, b, c, d) = (m[0], m[2], m[1], m[3]);
+    Vec2::new(d * g.x - b * g.y, -c * g.x + a * g.y) / det
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::{Kernel, KernelKind};
+
+    /// On a lattice, the renormalised gradient of a linear field is exact.
+    #[test]
+    fn renormalised_gradient_is_exact_for_linear_fields() {
+        let dx = 0.1;
+        let k = Kernel::new(KernelKind::Wendland, 1.3 * dx);
+        let field = |p: &Vec2| 1000.0 + 3.0 * p.x - 7.0 * p.y;
+        // A slightly sheared lattice, so the plain sum is not exact by symmetry.
+        let pts: Vec<Vec2> = (-4..=4)
+            .flat_map(|i| {
+                (-4..=4)
+                    .map(move |j| Vec2::new(i as f64 * dx + 0.02 * j as f64 * dx, j as f64 * dx))
+            })
+            .collect();
+        let a = Vec2::new(0.0, 0.0);
+        let (mut m, mut g) = ([0.0; 4], Vec2::zeros());
+        for b in &pts {
+            let r_ab = a - b;
+            let r = r_ab.norm();
+            if r == 0.0 || r >= k.support() {
+                continue;
+            }
+            let (dm, dg) = gradient_pair(
+                field(&a),
+                field(b),
+                1000.0 * dx * dx,
+                &r_ab,
+                &(r_ab * k.f(r)),
+            );
+            for q in 0..4 {
+                m[q] += dm[q];
+            }
+            g += dg;
+        }
+        let grad = renormalised_gradient(m, g);
+        assert!((grad - Vec2::new(3.0, -7.0)).norm() < 1e-9, "{grad:?}");
+    }
 }
