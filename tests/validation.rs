@@ -1,6 +1,9 @@
 //! Physics validation at CI resolution: the hydrostatic tank and the dam break.
 //! Finer runs are documented in the README (Validation).
 
+// Frames are structures of arrays: loops index several arrays by particle.
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use sph_core::{Kind, Simulation};

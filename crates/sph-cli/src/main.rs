@@ -104,12 +104,17 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
     let sim = Simulation::new(&case)?;
     let prm = &sim.params;
     let (nf, nw) = (parts.count(Kind::Fluid), parts.count(Kind::Wall));
-    let steps = case.time.end / sim.dt;
+    let steps = case.end_time() / sim.dt;
     println!("case        {} ({})", case_path.display(), case.scene.name);
     if !case.scene.description.is_empty() {
         println!("            {}", case.scene.description);
     }
-    println!("particles   {} fluid, {} wall, {} in all", nf, nw, nf + nw);
+    let nb = parts.count(Kind::Body);
+    println!(
+        "particles   {nf} fluid, {nw} wall, {nb} body, {} in all",
+        nf + nw + nb
+    );
+
     println!(
         "dx, h       {} m, {} m (h/dx = {}), kernel {:?}",
         prm.dx, prm.h, case.resolution.h_over_dx, prm.kernel.kind
@@ -127,17 +132,34 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
     );
     println!("physics     alpha {}, nu {}, xsph eps {}, density diffusion {:?} (delta {}), walls {:?} {:?}",
         prm.alpha, prm.nu, prm.xsph_eps, prm.diffusion, prm.delta, prm.wall_model, prm.wall_slip);
+    for z in &prm.damping {
+        println!(
+            "damping     {:?}: width {:.4} m, sigma_max {:.4e} 1/s, profile (d/L)^{}",
+            z.side, z.width, z.sigma_max, z.profile
+        );
+    }
+    if let Some(b) = &sim.body {
+        println!(
+            "body        {:?} {} deg, half-breadth {} m, keel at ({:.4}, {:.4}), {} probes",
+            b.config.shape,
+            b.config.deadrise_deg,
+            b.config.half_breadth,
+            b.keel.x,
+            b.keel.y,
+            b.probes.len()
+        );
+    }
     println!(
         "first dt    {:.3e} s (acoustic {:.3e}, force {:.3e}, viscous {:.3e})",
         sim.dt, sim.limits.acoustic, sim.limits.force, sim.limits.viscous
     );
     println!(
         "end time    {} s, about {:.0} steps, {} frames",
-        case.time.end,
+        case.end_time(),
         steps,
-        (case.time.end / case.frame_interval()).round() as usize + 1
+        (case.end_time() / case.frame_interval()).round() as usize + 1
     );
-    let bytes = (nf + nw) * scene::BYTES_PER_PARTICLE;
+    let bytes = parts.len() * scene::BYTES_PER_PARTICLE;
     println!(
         "memory      about {:.1} MB in the solver",
         bytes as f64 / 1e6
@@ -165,7 +187,7 @@ fn main() -> ExitCode {
                 threads,
                 overwrite,
             };
-            let mut rep = Reporter::new(c.time.end);
+            let mut rep = Reporter::new(c.end_time());
             let s = sph_io::run_case(&c, &opts, &mut rep)?;
             if let Some(b) = &rep.bar {
                 b.finish_and_clear();

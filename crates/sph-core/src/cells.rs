@@ -8,6 +8,25 @@
 
 use crate::particles::Vec2;
 
+/// A symmetry plane x = x0: the model holds the side x >= x0 and each particle
+/// has a mirror image at (2 x0 - x, y) moving with (-vx, vy).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mirror {
+    pub x0: f64,
+}
+
+impl Mirror {
+    #[inline]
+    pub fn image(&self, p: &Vec2) -> Vec2 {
+        Vec2::new(2.0 * self.x0 - p.x, p.y)
+    }
+
+    #[inline]
+    pub fn image_vel(&self, v: &Vec2) -> Vec2 {
+        Vec2::new(-v.x, v.y)
+    }
+}
+
 #[derive(Debug, Default, Clone)]
 pub struct CellList {
     pub cell_size: f64,
@@ -40,9 +59,11 @@ impl CellList {
         // border cell never leaves the grid (half a cell more, so that round-off in
         // (p - origin)/cell_size cannot drop the lowest particle into the ring).
         self.cell_size = cell_size;
-        self.origin = lo - Vec2::repeat(1.5 * cell_size);
-        self.nx = ((hi.x - self.origin.x) / cell_size) as usize + 2;
-        self.ny = ((hi.y - self.origin.y) / cell_size) as usize + 2;
+        // A symmetry plane's images lie up to one support (one cell) beyond the
+        // particles, so the ring is two and a half cells wide in all.
+        self.origin = lo - Vec2::repeat(2.5 * cell_size);
+        self.nx = ((hi.x - self.origin.x) / cell_size) as usize + 3;
+        self.ny = ((hi.y - self.origin.y) / cell_size) as usize + 3;
         let ncell = self.nx * self.ny;
 
         self.counts.clear();
@@ -92,6 +113,46 @@ impl CellList {
         let nx = self.nx;
         let row = |c0: usize| self.start[c0 - 1] as usize..self.start[c0 + 2] as usize;
         [row(c - nx), row(c), row(c + nx)]
+    }
+
+    /// Visit every neighbour of the point `x` closer than sqrt(s2): each real
+    /// particle b with r = x - x_b, and with a symmetry plane also the image of
+    /// each real particle (flag `true`) with r = x - image(x_b). The callback gets
+    /// (b, r, r^2, mirrored). The order is fixed by the cell list, so sums over it
+    /// are the same for any thread count. `x` must lie inside the grid.
+    #[inline]
+    pub fn for_each_neighbour(
+        &self,
+        pos: &[Vec2],
+        x: &Vec2,
+        s2: f64,
+        mirror: Option<&Mirror>,
+        mut f: impl FnMut(usize, Vec2, f64, bool),
+    ) {
+        for range in self.neighbour_ranges_of_point(x) {
+            for b in range {
+                let r = x - pos[b];
+                let r2 = r.norm_squared();
+                if r2 < s2 {
+                    f(b, r, r2, false);
+                }
+            }
+        }
+        if let Some(m) = mirror {
+            // Images near x are images of particles near the image of x.
+            if (x.x - m.x0).powi(2) < s2 {
+                let xi = m.image(x);
+                for range in self.neighbour_ranges_of_point(&xi) {
+                    for b in range {
+                        let r = x - m.image(&pos[b]);
+                        let r2 = r.norm_squared();
+                        if r2 < s2 {
+                            f(b, r, r2, true);
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// Whether a point lies inside the grid's interior (where the stencil is valid).

@@ -13,9 +13,23 @@ use serde::{Deserialize, Serialize};
 pub struct Case {
     #[serde(default)]
     pub scene: SceneInfo,
-    pub tank: Tank,
+    /// The tank; optional in a body scene, where [`Case::resolve`] sizes it.
+    #[serde(default)]
+    pub tank: Option<Tank>,
     #[serde(default)]
     pub water: Vec<WaterBlock>,
+    /// A rigid body moving through the water (optional).
+    #[serde(default)]
+    pub body: Option<Body>,
+    /// Sizing of the water around a body, when no tank is given.
+    #[serde(default)]
+    pub sea: Sea,
+    /// Damping (sponge) zones along the tank's sides, absorbing sound waves.
+    #[serde(default)]
+    pub damping: Vec<DampingZone>,
+    /// A vertical symmetry plane: model half the scene at half the cost.
+    #[serde(default)]
+    pub symmetry: Symmetry,
     pub resolution: Resolution,
     #[serde(default)]
     pub physics: Physics,
@@ -231,8 +245,11 @@ impl Default for Fluid {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Time {
-    /// Simulated end time (s).
-    pub end: f64,
+    /// Simulated end time (s); in a wedge-entry scene, by default the time at
+    /// which the Wagner wetted half-width reaches `body.wetted_fraction` of the
+    /// half-breadth.
+    #[serde(default)]
+    pub end: Option<f64>,
     /// Acoustic CFL number: dt <= cfl h / (c0 + |v|max) (Adami et al. 2012 use 0.25).
     #[serde(default = "default_cfl")]
     pub cfl: f64,
@@ -260,6 +277,187 @@ pub struct Output {
     /// Steps between rows of the global time series; default 10.
     #[serde(default)]
     pub series_every: Option<usize>,
+    /// Simulated time between body-probe samples (/body in results.h5 and
+    /// cp.csv); default the frame interval.
+    #[serde(default)]
+    pub probe_interval: Option<f64>,
+}
+
+/// A vertical symmetry plane x = x0. Only the side x >= x0 is modelled; the
+/// other side is its mirror image (cells::Mirror). Particles on the plane
+/// count half. Requires a scene that is symmetric about the plane.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Symmetry {
+    #[serde(default)]
+    pub enabled: bool,
+    /// The plane's x (m); default: the keel of the body.
+    #[serde(default)]
+    pub x: Option<f64>,
+}
+
+/// A damping zone along one side of the tank (see `damping.rs`).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DampingZone {
+    /// Which side of the tank: `left`, `right`, `bottom` or `top`.
+    pub side: Side,
+    /// Thickness of the zone (m); default 20 h.
+    #[serde(default)]
+    pub width: Option<f64>,
+    /// Peak relaxation rate sigma_max (1/s); default 8 c0 / width.
+    #[serde(default)]
+    pub strength: Option<f64>,
+    /// Exponent n of the ramp sigma = sigma_max (d / width)^n; default 2.
+    #[serde(default = "default_profile")]
+    pub profile: f64,
+}
+
+fn default_profile() -> f64 {
+    2.0
+}
+
+/// Body shapes.
+
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Shape {
+    /// A symmetric wedge, keel down, with optional vertical sides above the knuckles.
+    #[default]
+    Wedge,
+}
+
+/// How the body moves.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionKind {
+    /// Straight down at `speed`.
+    #[default]
+    Constant,
+    /// Velocity interpolated linearly in `velocity_table`.
+    Table,
+}
+
+/// A rigid body of boundary particles (same wall model as the tank).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    #[serde(default)]
+    pub shape: Shape,
+    /// Deadrise angle: between a face and the horizontal (degrees).
+    pub deadrise_deg: f64,
+    /// Half-breadth: keel to knuckle, horizontally (m).
+    pub half_breadth: f64,
+    /// Height of the vertical sides above the knuckles (m); 0 for none.
+    #[serde(default)]
+    pub side_height: f64,
+    /// Keel position at t = 0 (m); default: the middle of the water, at its surface.
+    #[serde(default)]
+    pub keel: Option<[f64; 2]>,
+    #[serde(default)]
+    pub motion: MotionKind,
+    /// Entry speed, downward positive (m/s), for constant motion.
+    #[serde(default)]
+    pub speed: f64,
+    /// Rows [t, vx, vy] (s, m/s) for table motion, t increasing.
+    #[serde(default)]
+    pub velocity_table: Vec<[f64; 3]>,
+    /// Layers of body particles; default: enough to fill the kernel support.
+    #[serde(default)]
+    pub layers: Option<usize>,
+    /// Distance of the pressure probes from the surface, into the fluid, in dx.
+    #[serde(default = "default_probe_offset")]
+    pub probe_offset: f64,
+    /// Fraction of the half-breadth wetted (Wagner) at the default end time.
+    #[serde(default = "default_wetted_fraction")]
+    pub wetted_fraction: f64,
+}
+
+fn default_probe_offset() -> f64 {
+    0.5
+}
+fn default_wetted_fraction() -> f64 {
+    0.8
+}
+
+/// The water around a body when the case gives no tank: a rectangle of still
+/// water with walls at the sides and bottom, sized in units of the final
+/// wetted half-width c_end (default 8 c_end wide, 3 c_end deep).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Sea {
+    /// Width of the water (m).
+    #[serde(default)]
+    pub width: Option<f64>,
+    /// Depth of the water (m).
+    #[serde(default)]
+    pub depth: Option<f64>,
+}
+
+impl Body {
+    pub fn tan_beta(&self) -> f64 {
+        self.deadrise_deg.to_radians().tan()
+    }
+
+    /// Wagner's kappa = pi / (2 tan beta): c = kappa V t.
+    pub fn kappa(&self) -> f64 {
+        std::f64::consts::FRAC_PI_2 / self.tan_beta()
+    }
+
+    /// The largest downward entry speed of the motion (m/s).
+    pub fn entry_speed(&self) -> f64 {
+        match self.motion {
+            MotionKind::Constant => self.speed,
+            MotionKind::Table => self
+                .velocity_table
+                .iter()
+                .map(|r| -r[2])
+                .fold(0.0, f64::max),
+        }
+    }
+
+    /// Height of the knuckle above the keel (m).
+    pub fn knuckle_rise(&self) -> f64 {
+        self.half_breadth * self.tan_beta()
+    }
+
+    /// Velocity (vx, vy) at time t.
+    pub fn velocity(&self, t: f64) -> [f64; 2] {
+        match self.motion {
+            MotionKind::Constant => [0.0, -self.speed],
+            MotionKind::Table => {
+                let tab = &self.velocity_table;
+                let k = tab.partition_point(|r| r[0] <= t);
+                if k == 0 {
+                    [tab[0][1], tab[0][2]]
+                } else if k == tab.len() {
+                    [tab[k - 1][1], tab[k - 1][2]]
+                } else {
+                    let (a, b) = (tab[k - 1], tab[k]);
+                    let s = (t - a[0]) / (b[0] - a[0]);
+                    [a[1] + s * (b[1] - a[1]), a[2] + s * (b[2] - a[2])]
+                }
+            }
+        }
+    }
+
+    /// Acceleration at time t (piecewise constant for a table).
+    pub fn acceleration(&self, t: f64) -> [f64; 2] {
+        match self.motion {
+            MotionKind::Constant => [0.0, 0.0],
+            MotionKind::Table => {
+                let tab = &self.velocity_table;
+                let k = tab.partition_point(|r| r[0] <= t);
+                if k == 0 || k == tab.len() {
+                    [0.0, 0.0]
+                } else {
+                    let (a, b) = (tab[k - 1], tab[k]);
+                    let dt = b[0] - a[0];
+                    [(b[1] - a[1]) / dt, (b[2] - a[2]) / dt]
+                }
+            }
+        }
+    }
 }
 
 /// A problem with a case: the dotted key and what is wrong with it.
@@ -309,8 +507,93 @@ fn finite(key: &str, v: &[f64]) -> Result<(), CaseError> {
 }
 
 impl Case {
-    /// Check values that the types cannot: signs, ranges, geometry.
+    /// Fill in what a body scene derives from its body: the tank and water (from
+    /// `[sea]`), the keel position, the end time. A no-op for other scenes.
+    pub fn resolve(&mut self) -> Result<(), CaseError> {
+        let Some(body) = self.body.clone() else {
+            return Ok(());
+        };
+        check_body(&body)?;
+        let c_end = body.wetted_fraction * body.half_breadth;
+        if self.tank.is_none() {
+            if !self.water.is_empty() {
+                return Err(CaseError::new(
+                    "water",
+                    "give [tank] with the water blocks, or neither (then [sea] sizes the water)",
+                ));
+            }
+            let w = self.sea.width.unwrap_or(8.0 * c_end);
+            let d = self.sea.depth.unwrap_or(3.0 * c_end);
+            positive("sea.width", w)?;
+            positive("sea.depth", d)?;
+            self.sea = Sea {
+                width: Some(w),
+                depth: Some(d),
+            };
+            self.tank = Some(Tank {
+                width: w,
+                height: d + body.knuckle_rise() + body.side_height + body.half_breadth,
+                walls: default_walls(),
+                layers: None,
+            });
+            self.water = vec![WaterBlock {
+                x: [0.0, w],
+                y: [0.0, d],
+                velocity: [0.0, 0.0],
+            }];
+        }
+        let b = self.body.as_mut().expect("checked above");
+        if b.keel.is_none() {
+            let tank = self.tank.as_ref().expect("set above");
+            let top = self.water.iter().map(|w| w.y[1]).fold(0.0, f64::max);
+            b.keel = Some([0.5 * tank.width, top]);
+        }
+        if self.time.end.is_none() {
+            if body.motion != MotionKind::Constant {
+                return Err(CaseError::new(
+                    "time.end",
+                    "is needed when the body moves by a table",
+                ));
+            }
+            // Wagner: c = kappa V t, so c_end is wetted at t = c_end / (kappa V).
+            self.time.end = Some(c_end / (body.kappa() * body.speed));
+        }
+        Ok(())
+    }
+
+    /// The symmetry plane's x, when enabled.
+    pub fn symmetry_plane(&self) -> Option<f64> {
+        if !self.symmetry.enabled {
+            return None;
+        }
+        self.symmetry
+            .x
+            .or_else(|| self.body.as_ref().and_then(|b| b.keel).map(|k| k[0]))
+    }
+
+    /// The tank of a resolved case.
+    pub fn tank
+(&self) -> &Tank {
+        self.tank.as_ref().expect("a validated case has a tank")
+    }
+
+    /// The end time of a resolved case (s).
+    pub fn end_time(&self) -> f64 {
+        self.time.end.expect("a validated case has an end time")
+    }
+
+    /// Check values that the types cannot: signs, ranges, geometry. The case
+    /// must be resolved first ([`Case::resolve`]).
     pub fn validate(&self) -> Result<(), CaseError> {
+        let Some(tank) = self.tank.as_ref() else {
+            return Err(CaseError::new(
+                "tank",
+                "is missing (required unless the case has a [body])",
+            ));
+        };
+        let Some(end) = self.time.end else {
+            return Err(CaseError::new("time.end", "is missing"));
+        };
         let dx = self.resolution.dx;
         positive("resolution.dx", dx)?;
         positive("resolution.h_over_dx", self.resolution.h_over_dx)?;
@@ -320,25 +603,25 @@ impl Case {
                 format!("must lie in [0.5, 3], got {}", self.resolution.h_over_dx),
             ));
         }
-        positive("tank.width", self.tank.width)?;
-        positive("tank.height", self.tank.height)?;
-        if self.tank.width < 4.0 * dx || self.tank.height < 4.0 * dx {
+        positive("tank.width", tank.width)?;
+        positive("tank.height", tank.height)?;
+        if tank.width < 4.0 * dx || tank.height < 4.0 * dx {
             return Err(CaseError::new(
                 "resolution.dx",
                 format!(
                     "{dx} is too coarse for a {} x {} tank (need at least 4 spacings across)",
-                    self.tank.width, self.tank.height
+                    tank.width, tank.height
                 ),
             ));
         }
-        let cells = (self.tank.width / dx) * (self.tank.height / dx);
+        let cells = (tank.width / dx) * (tank.height / dx);
         if cells > 5.0e8 {
             return Err(CaseError::new(
                 "resolution.dx",
                 format!("{dx} would put {cells:.2e} particles in the tank (limit 5e8)"),
             ));
         }
-        if let Some(l) = self.tank.layers {
+        if let Some(l) = tank.layers {
             if l == 0 || l > 20 {
                 return Err(CaseError::new(
                     "tank.layers",
@@ -372,17 +655,17 @@ impl Case {
                     ),
                 ));
             }
-            let eps = 1e-9 * (self.tank.width + self.tank.height);
+            let eps = 1e-9 * (tank.width + tank.height);
             if w.x[0] < -eps
                 || w.y[0] < -eps
-                || w.x[1] > self.tank.width + eps
-                || w.y[1] > self.tank.height + eps
+                || w.x[1] > tank.width + eps
+                || w.y[1] > tank.height + eps
             {
                 return Err(CaseError::new(
                     key("x"),
                     format!(
                         "block x = {:?}, y = {:?} lies outside the tank [0, {}] x [0, {}]",
-                        w.x, w.y, self.tank.width, self.tank.height
+                        w.x, w.y, tank.width, tank.height
                     ),
                 ));
             }
@@ -419,14 +702,14 @@ impl Case {
             positive("fluid.max_speed", v)?;
         }
         let gmag = (p.gravity[0].powi(2) + p.gravity[1].powi(2)).sqrt();
-        if f.c0.is_none() && f.max_speed.is_none() && gmag == 0.0 {
+        if f.c0.is_none() && f.max_speed.is_none() && gmag == 0.0 && self.body.is_none() {
             return Err(CaseError::new(
                 "fluid.max_speed",
                 "is needed to set c0 when gravity is zero (or give fluid.c0)",
             ));
         }
         let t = &self.time;
-        positive("time.end", t.end)?;
+        positive("time.end", end)?;
         for (k, v) in [
             ("time.cfl", t.cfl),
             ("time.cfl_force", t.cfl_force),
@@ -440,8 +723,68 @@ impl Case {
         if let Some(fi) = self.output.frame_interval {
             positive("output.frame_interval", fi)?;
         }
+        if let Some(pi) = self.output.probe_interval {
+            positive("output.probe_interval", pi)?;
+        }
+
         if self.output.series_every == Some(0) {
             return Err(CaseError::new("output.series_every", "must be at least 1"));
+        }
+        for (i, z) in self.damping.iter().enumerate() {
+            let key = |k: &str| format!("damping[{i}].{k}");
+            if let Some(w) = z.width {
+                positive(&key("width"), w)?;
+                let span = match z.side {
+                    Side::Left | Side::Right => tank.width,
+                    Side::Bottom | Side::Top => tank.height,
+                };
+                if w > 0.5 * span {
+                    return Err(CaseError::new(
+                        key("width"),
+                        format!("{w} m is more than half the tank ({span} m across)"),
+                    ));
+                }
+            }
+            if let Some(s) = z.strength {
+                positive(&key("strength"), s)?;
+            }
+            if !(z.profile >= 1.0 && z.profile <= 4.0) {
+                return Err(CaseError::new(
+                    key("profile"),
+                    format!("must lie in [1, 4], got {}", z.profile),
+                ));
+            }
+            if self.damping[..i].iter().any(|o| o.side == z.side) {
+                return Err(CaseError::new(
+                    key("side"),
+                    format!("{:?} has two damping zones", z.side),
+                ));
+            }
+        }
+        if let Some(b) = &self.body {
+            check_body(b)?;
+
+            let [kx, ky] = b.keel.unwrap_or([0.5 * tank.width, 0.0]);
+            finite("body.keel", &[kx, ky])?;
+            let half = b.half_breadth + b.layers.unwrap_or(3) as f64 * dx;
+            if kx - half < 0.0 || kx + half > tank.width || ky < 0.0 || ky > tank.height {
+                return Err(CaseError::new(
+                    "body.keel",
+                    format!(
+                        "the body (keel at ({kx}, {ky}), half-breadth {}) does not fit in the tank [0, {}] x [0, {}]",
+                        b.half_breadth, tank.width, tank.height
+                    ),
+                ));
+            }
+            if b.half_breadth < 4.0 * dx {
+                return Err(CaseError::new(
+                    "body.half_breadth",
+                    format!(
+                        "{} is under 4 particle spacings (dx = {dx})",
+                        b.half_breadth
+                    ),
+                ));
+            }
         }
         Ok(())
     }
@@ -472,10 +815,14 @@ impl Case {
     }
 
     /// The expected fastest speed: given, or the free-fall speed sqrt(2 g H) from
-    /// the highest water surface, or the fastest initial block velocity if larger.
+    /// the highest water surface, or the fastest initial block velocity if larger;
+    /// with a body, at least the Wagner wetting speed dc/dt = kappa V (and V).
     pub fn max_speed(&self) -> f64 {
         if let Some(v) = self.fluid.max_speed {
             return v;
+        }
+        if let Some(b) = &self.body {
+            return b.entry_speed() * b.kappa().max(1.0);
         }
         let fall = (2.0 * self.gravity_magnitude() * self.water_top()).sqrt();
         let init = self
@@ -498,16 +845,86 @@ impl Case {
     }
 
     pub fn wall_layers(&self) -> usize {
-        self.tank
+        self.tank()
             .layers
             .unwrap_or_else(|| (2.0 * self.resolution.h_over_dx - 1e-9).ceil() as usize)
     }
 
+    /// Layers of body particles: given, or enough to fill the kernel support.
+    pub fn body_layers(&self) -> usize {
+        self.body
+            .as_ref()
+            .and_then(|b| b.layers)
+            .unwrap_or_else(|| (2.0 * self.resolution.h_over_dx - 1e-9).ceil() as usize)
+    }
+
     pub fn frame_interval(&self) -> f64 {
-        self.output.frame_interval.unwrap_or(self.time.end / 20.0)
+        self.output.frame_interval.unwrap_or(self.end_time() / 20.0)
+    }
+
+    pub fn probe_interval(&self) -> f64 {
+        self.output
+            .probe_interval
+            .unwrap_or_else(|| self.frame_interval())
     }
 
     pub fn series_every(&self) -> usize {
         self.output.series_every.unwrap_or(10)
     }
+}
+
+fn check_body(b: &Body) -> Result<(), CaseError> {
+    let beta = b.deadrise_deg;
+    if !(beta.is_finite() && beta > 0.0 && beta < 90.0) {
+        return Err(CaseError::new(
+            "body.deadrise_deg",
+            format!("must lie strictly between 0 and 90 degrees, got {beta}"),
+        ));
+    }
+    positive("body.half_breadth", b.half_breadth)?;
+    non_negative("body.side_height", b.side_height)?;
+    if !(0.0..=2.0).contains(&b.probe_offset) {
+        return Err(CaseError::new(
+            "body.probe_offset",
+            format!("must lie in [0, 2] spacings, got {}", b.probe_offset),
+        ));
+    }
+    if !(b.wetted_fraction > 0.0 && b.wetted_fraction <= 1.0) {
+        return Err(CaseError::new(
+            "body.wetted_fraction",
+            format!("must lie in (0, 1], got {}", b.wetted_fraction),
+        ));
+    }
+    if let Some(l) = b.layers {
+        if l == 0 || l > 20 {
+            return Err(CaseError::new(
+                "body.layers",
+                format!("must lie in 1..=20, got {l}"),
+            ));
+        }
+    }
+    match b.motion {
+        MotionKind::Constant => positive("body.speed", b.speed)?,
+        MotionKind::Table => {
+            if b.velocity_table.is_empty() {
+                return Err(CaseError::new("body.velocity_table", "is empty"));
+            }
+            for (i, r) in b.velocity_table.iter().enumerate() {
+                finite(&format!("body.velocity_table[{i}]"), r)?;
+                if i > 0 && r[0] <= b.velocity_table[i - 1][0] {
+                    return Err(CaseError::new(
+                        format!("body.velocity_table[{i}]"),
+                        "times must increase",
+                    ));
+                }
+            }
+            if b.entry_speed() <= 0.0 {
+                return Err(CaseError::new(
+                    "body.velocity_table",
+                    "never moves the body downward",
+                ));
+            }
+        }
+    }
+    Ok(())
 }

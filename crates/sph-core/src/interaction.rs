@@ -5,9 +5,10 @@
 //!
 //! Each particle only reads its neighbours and writes its own derivatives, so
 //! the loop is parallel without atomics and its result does not depend on the
-//! number of threads.
+//! number of threads. With a symmetry plane, the neighbours include the mirror
+//! images of the particles near it (`CellList::for_each_neighbour`).
 
-use crate::cells::CellList;
+use crate::cells::{CellList, Mirror};
 use crate::config::{DensityDiffusion, WallModel, WallSlip};
 use crate::params::Params;
 use crate::particles::{Kind, Vec2};
@@ -26,6 +27,15 @@ pub struct Fields<'a> {
     pub ghost: &'a [Vec2],
 }
 
+/// A neighbour's velocity, mirrored for an image.
+#[inline]
+fn seen(v: &Vec2, mirrored: bool, m: Option<&Mirror>) -> Vec2 {
+    match (mirrored, m) {
+        (true, Some(m)) => m.image_vel(v),
+        _ => *v,
+    }
+}
+
 /// The momentum pass: pressure gradient, viscosity, gravity and the XSPH
 /// correction, at the mid-step state (x^{n+1/2}, rho^{n+1/2}, v^n).
 pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph_out: &mut [Vec2]) {
@@ -36,6 +46,7 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
     let g = prm.gravity;
     let no_slip = prm.wall_slip == WallSlip::NoSlip;
     let use_xsph = prm.xsph_eps > 0.0;
+    let mirror = prm.mirror.as_ref();
 
     acc.par_iter_mut()
         .zip(xsph_out.par_iter_mut())
@@ -49,45 +60,40 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
             let (pa, va, rho_a, p_a) = (f.pos[a], f.vel[a], f.rho[a], f.p[a]);
             let mut acc = Vec2::zeros();
             let mut xs = Vec2::zeros();
-            for range in cells.neighbour_ranges(cells.cell_of[a] as usize) {
-                for b in range {
-                    let r_ab = pa - f.pos[b];
-                    let r2 = r_ab.norm_squared();
-                    if r2 >= s2 || b == a {
-                        continue;
-                    }
-                    let (w, fk) = prm.kernel.w_f(r2.sqrt());
-                    let grad = r_ab * fk;
-                    let (m_b, rho_b) = (f.mass[b], f.rho[b]);
-                    let fluid_b = f.kind[b] == Kind::Fluid;
+            cells.for_each_neighbour(f.pos, &pa, s2, mirror, |b, r_ab, r2, m| {
+                if b == a && !m {
+                    return;
+                }
+                let (w, fk) = prm.kernel.w_f(r2.sqrt());
+                let grad = r_ab * fk;
+                let (m_b, rho_b) = (f.mass[b], f.rho[b]);
+                let fluid_b = f.kind[b] == Kind::Fluid;
 
-                    acc += pressure::pressure(m_b, p_a, f.p[b], rho_a, rho_b, &grad);
+                acc += pressure::pressure(m_b, p_a, f.p[b], rho_a, rho_b, &grad);
 
-                    // Viscosity: fluid pairs, and walls only when no-slip (ghost velocity).
-                    let v_visc = if fluid_b {
-                        Some(va - f.vel[b])
-                    } else if no_slip {
-                        Some(va - f.ghost[b])
-                    } else {
-                        None
-                    };
-                    if let Some(vv) = v_visc {
-                        if prm.nu > 0.0 {
-                            acc += viscosity::laminar(
-                                m_b, prm.nu, rho_a, rho_b, &r_ab, &vv, &grad, eta2,
-                            );
-                        }
-                        if prm.alpha > 0.0 {
-                            acc += viscosity::artificial(
-                                m_b, prm.alpha, c0, h, rho_a, rho_b, &r_ab, &vv, &grad, eta2,
-                            );
-                        }
+                // Viscosity: fluid pairs, and walls only when no-slip (ghost velocity).
+                let v_visc = if fluid_b {
+                    Some(va - seen(&f.vel[b], m, mirror))
+                } else if no_slip {
+                    Some(va - seen(&f.ghost[b], m, mirror))
+                } else {
+                    None
+                };
+                if let Some(vv) = v_visc {
+                    if prm.nu > 0.0 {
+                        acc +=
+                            viscosity::laminar(m_b, prm.nu, rho_a, rho_b, &r_ab, &vv, &grad, eta2);
                     }
-                    if fluid_b && use_xsph {
-                        xs -= xsph::xsph(m_b, rho_a, rho_b, &(va - f.vel[b]), w);
+                    if prm.alpha > 0.0 {
+                        acc += viscosity::artificial(
+                            m_b, prm.alpha, c0, h, rho_a, rho_b, &r_ab, &vv, &grad, eta2,
+                        );
                     }
                 }
-            }
+                if fluid_b && use_xsph {
+                    xs -= xsph::xsph(m_b, rho_a, rho_b, &(va - seen(&f.vel[b], m, mirror)), w);
+                }
+            });
             *acc_a = acc + g;
             *xsph_a = xs * prm.xsph_eps;
         });
@@ -110,6 +116,7 @@ pub fn density_rate(
     let delta_h_c0 = prm.delta * prm.h * prm.eos.c0;
     let rho0_over_b = prm.eos.rho0 / prm.eos.b;
     let dbc = prm.wall_model == WallModel::Dbc;
+    let mirror = prm.mirror.as_ref();
 
     drho.par_iter_mut().enumerate().for_each(|(a, drho_a)| {
         let fluid_a = f.kind[a] == Kind::Fluid;
@@ -119,57 +126,51 @@ pub fn density_rate(
         }
         let (pa, va, rho_a) = (f.pos[a], f.vel[a], f.rho[a]);
         let mut dr = 0.0;
-        for range in cells.neighbour_ranges(cells.cell_of[a] as usize) {
-            for b in range {
-                let fluid_b = f.kind[b] == Kind::Fluid;
-                if !fluid_a && !fluid_b {
-                    continue;
-                }
-                let r_ab = pa - f.pos[b];
-                let r2 = r_ab.norm_squared();
-                if r2 >= s2 || b == a {
-                    continue;
-                }
-                let grad = r_ab * prm.kernel.f(r2.sqrt());
-                let m_b = f.mass[b];
-                dr += continuity::continuity(m_b, &(va - f.vel[b]), &grad);
-                if fluid_a && fluid_b {
-                    let rho_b = f.rho[b];
-                    match prm.diffusion {
-                        DensityDiffusion::None => {}
-                        DensityDiffusion::Molteni => {
-                            dr += diffusion::molteni(
-                                delta_h_c0, rho_a, rho_b, 0.0, m_b, &r_ab, &grad, eta2,
-                            );
-                        }
-                        DensityDiffusion::Fourtakas => {
-                            let rho_h = diffusion::hydrostatic_difference(
-                                prm.eos.rho0,
-                                prm.eos.gamma,
-                                rho0_over_b,
-                                g.dot(&r_ab),
-                            );
-                            dr += diffusion::molteni(
-                                delta_h_c0, rho_a, rho_b, rho_h, m_b, &r_ab, &grad, eta2,
-                            );
-                        }
-                        DensityDiffusion::Antuono => {
-                            dr += diffusion::molteni(
-                                delta_h_c0, rho_a, rho_b, 0.0, m_b, &r_ab, &grad, eta2,
-                            );
-                            dr += diffusion::antuono_correction(
-                                delta_h_c0,
-                                &grad_rho[a],
-                                &grad_rho[b],
-                                m_b,
-                                rho_b,
-                                &grad,
-                            );
-                        }
+        cells.for_each_neighbour(f.pos, &pa, s2, mirror, |b, r_ab, r2, m| {
+            let fluid_b = f.kind[b] == Kind::Fluid;
+            if (b == a && !m) || (!fluid_a && !fluid_b) {
+                return;
+            }
+            let grad = r_ab * prm.kernel.f(r2.sqrt());
+            let m_b = f.mass[b];
+            dr += continuity::continuity(m_b, &(va - seen(&f.vel[b], m, mirror)), &grad);
+            if fluid_a && fluid_b {
+                let rho_b = f.rho[b];
+                match prm.diffusion {
+                    DensityDiffusion::None => {}
+                    DensityDiffusion::Molteni => {
+                        dr += diffusion::molteni(
+                            delta_h_c0, rho_a, rho_b, 0.0, m_b, &r_ab, &grad, eta2,
+                        );
+                    }
+                    DensityDiffusion::Fourtakas => {
+                        let rho_h = diffusion::hydrostatic_difference(
+                            prm.eos.rho0,
+                            prm.eos.gamma,
+                            rho0_over_b,
+                            g.dot(&r_ab),
+                        );
+                        dr += diffusion::molteni(
+                            delta_h_c0, rho_a, rho_b, rho_h, m_b, &r_ab, &grad, eta2,
+                        );
+                    }
+                    DensityDiffusion::Antuono => {
+                        let g_b = seen(&grad_rho[b], m, mirror);
+                        dr += diffusion::molteni(
+                            delta_h_c0, rho_a, rho_b, 0.0, m_b, &r_ab, &grad, eta2,
+                        );
+                        dr += diffusion::antuono_correction(
+                            delta_h_c0,
+                            &grad_rho[a],
+                            &g_b,
+                            m_b,
+                            rho_b,
+                            &grad,
+                        );
                     }
                 }
             }
-        }
+        });
         *drho_a = dr;
     });
 }
@@ -178,31 +179,71 @@ pub fn density_rate(
 /// fluid neighbours only.
 pub fn density_gradients(prm: &Params, cells: &CellList, f: &Fields, out: &mut [Vec2]) {
     let s2 = prm.kernel.support().powi(2);
+    let mirror = prm.mirror.as_ref();
     out.par_iter_mut().enumerate().for_each(|(a, g_a)| {
         if f.kind[a] != Kind::Fluid {
             *g_a = Vec2::zeros();
             return;
         }
-        let (mut m, mut g) = ([0.0; 4], Vec2::zeros());
-        for range in cells.neighbour_ranges(cells.cell_of[a] as usize) {
-            for b in range {
-                if f.kind[b] != Kind::Fluid || b == a {
-                    continue;
-                }
-                let r_ab = f.pos[a] - f.pos[b];
-                let r2 = r_ab.norm_squared();
-                if r2 >= s2 {
-                    continue;
-                }
-                let grad = r_ab * prm.kernel.f(r2.sqrt());
-                let (dm, dg) =
-                    diffusion::gradient_pair(f.rho[a], f.rho[b], f.mass[b], &r_ab, &grad);
-                for q in 0..4 {
-                    m[q] += dm[q];
-                }
-                g += dg;
+        let (mut mat, mut g) = ([0.0; 4], Vec2::zeros());
+        cells.for_each_neighbour(f.pos, &f.pos[a], s2, mirror, |b, r_ab, r2, m| {
+            if f.kind[b] != Kind::Fluid || (b == a && !m) {
+                return;
             }
-        }
-        *g_a = diffusion::renormalised_gradient(m, g);
+            let grad = r_ab * prm.kernel.f(r2.sqrt());
+            let (dm, dg) = diffusion::gradient_pair(f.rho[a], f.rho[b], f.mass[b], &r_ab, &grad);
+            for q in 0..4 {
+                mat[q] += dm[q];
+            }
+            g += dg;
+        });
+        *g_a = diffusion::renormalised_gradient(mat, g);
     });
+}
+
+/// The force of the fluid on the body particles, summed pair by pair from the
+/// fluid's momentum equation (action and reaction): for each body particle w,
+///     F_w = - sum_f m_f a_f(from w),  a_f(from w) = pressure (+ viscous, no-slip) term
+/// The result is per unit span (2D), for the modelled particles only (with a
+/// symmetry plane, the half body). Summed in a fixed order, so it does not
+/// depend on the thread count.
+pub fn body_force(prm: &Params, cells: &CellList, f: &Fields) -> Vec2 {
+    let s2 = prm.kernel.support().powi(2);
+    let no_slip = prm.wall_slip == WallSlip::NoSlip;
+    let mirror = prm.mirror.as_ref();
+    let per: Vec<Vec2> = (0..f.pos.len())
+        .into_par_iter()
+        .filter(|&w| f.kind[w] == Kind::Body)
+        .map(|w| {
+            let mut fw = Vec2::zeros();
+            // Pairs seen from the fluid side: r_fw = x_f - x_w. The body particle's
+            // neighbours include images of fluid across the plane, which act on it too.
+            cells.for_each_neighbour(f.pos, &f.pos[w], s2, mirror, |b, r_wf, r2, m| {
+                if f.kind[b] != Kind::Fluid {
+                    return;
+                }
+                let r_fw = -r_wf;
+                let grad = r_fw * prm.kernel.f(r2.sqrt());
+                let (m_w, rho_w, rho_f) = (f.mass[w], f.rho[w], f.rho[b]);
+                let mut a = pressure::pressure(m_w, f.p[b], f.p[w], rho_f, rho_w, &grad);
+                if no_slip {
+                    let vv = seen(&f.vel[b], m, mirror) - f.ghost[w];
+                    if prm.nu > 0.0 {
+                        a += viscosity::laminar(
+                            m_w, prm.nu, rho_f, rho_w, &r_fw, &vv, &grad, prm.eta2,
+                        );
+                    }
+                    if prm.alpha > 0.0 {
+                        a += viscosity::artificial(
+                            m_w, prm.alpha, prm.eos.c0, prm.h, rho_f, rho_w, &r_fw, &vv, &grad,
+                            prm.eta2,
+                        );
+                    }
+                }
+                fw -= a * f.mass[b];
+            });
+            fw
+        })
+        .collect();
+    per.iter().fold(Vec2::zeros(), |s, v| s + v)
 }

@@ -5,14 +5,19 @@
 //! integrator; [`cells`] is the neighbour search. The core does no I/O.
 #![forbid(unsafe_code)]
 
+pub mod body;
 pub mod cells;
 pub mod config;
+pub mod damping;
+
 pub mod diagnostics;
 pub mod eos;
 pub mod interaction;
 pub mod kernel;
 pub mod params;
 pub mod particles;
+pub mod probes;
+pub mod reference;
 pub mod scene;
 pub mod solver;
 pub mod terms;

@@ -26,6 +26,22 @@ pub struct Params {
     pub cfl_visc: f64,
     /// Expected fastest flow speed (used for c0 and the low-c0 warning).
     pub max_speed: f64,
+    /// Damping zones (empty: none).
+    pub damping: Vec<crate::damping::Zone>,
+    /// The undisturbed water surface (m): the hydrostatic reference below it.
+    pub water_top: f64,
+    /// Symmetry plane, if the case models half the scene.
+    pub mirror: Option<crate::cells::Mirror>,
+}
+
+impl Params {
+    /// The reference (still, hydrostatic) density at a point.
+    #[inline]
+    pub fn rho_ref(&self, p: &Vec2) -> f64 {
+        let depth = (self.water_top - p.y).max(0.0);
+        self.eos
+            .density(self.eos.rho0 * (-self.gravity.y).max(0.0) * depth)
+    }
 }
 
 impl Params {
@@ -51,6 +67,9 @@ impl Params {
             cfl_force: case.time.cfl_force,
             cfl_visc: case.time.cfl_visc,
             max_speed: case.max_speed(),
+            damping: crate::damping::zones(case),
+            water_top: case.water_top(),
+            mirror: case.symmetry_plane().map(|x0| crate::cells::Mirror { x0 }),
         }
     }
 }

@@ -12,12 +12,20 @@ pub enum Kind {
     Fluid = 0,
     /// A fixed wall particle (tank walls).
     Wall = 1,
+    /// A particle of the moving rigid body.
+    Body = 2,
 }
 
 impl Kind {
     #[inline]
     pub fn is_fluid(self) -> bool {
         self == Kind::Fluid
+    }
+
+    /// Walls and bodies: boundary particles with the wall model's pressure.
+    #[inline]
+    pub fn is_solid(self) -> bool {
+        self != Kind::Fluid
     }
 }
 

@@ -32,10 +32,11 @@ pub fn build_particles(case: &Case) -> Particles {
         }
     }
 
-    let (wid, hei) = (case.tank.width, case.tank.height);
+    let tank = case.tank();
+    let (wid, hei) = (tank.width, tank.height);
     let nl = case.wall_layers();
     let thick = nl as f64 * dx;
-    let has = |s: Side| case.tank.walls.contains(&s);
+    let has = |s: Side| tank.walls.contains(&s);
     let (left, right) = (has(Side::Left), has(Side::Right));
     // Bottom and top rows reach under the side walls so that corners are filled.
     let x0 = if left { -thick } else { 0.0 };
@@ -59,7 +60,56 @@ pub fn build_particles(case: &Case) -> Particles {
             }
         }
     }
+    if let Some(b) = &case.body {
+        let layers = case.body_layers();
+        let body = crate::body::RigidBody::new(b, dx, layers, false);
+
+        // Water does not start inside the body (or within half a spacing of it).
+        let keep: Vec<bool> = (0..parts.len())
+            .map(|i| {
+                let rel = parts.pos[i] - body.keel;
+                parts.kind[i] != Kind::Fluid || !near_body(&body.faces, &rel, 0.5 * dx)
+            })
+            .collect();
+        parts = retain(parts, &keep);
+        let v = body.velocity(0.0);
+        for p in crate::body::particles(&body.faces, dx, layers) {
+            parts.push(Kind::Body, body.keel + p, v, eos.rho0, wall_mass);
+        }
+    }
+    if let Some(x0) = case.symmetry_plane() {
+        parts = half(parts, x0, dx);
+    }
     parts
+}
+
+/// Keep the side x >= x0 of a symmetric scene. A particle on the plane is its
+/// own image, so it keeps half its mass (it and its image make one particle).
+fn half(p: Particles, x0: f64, dx: f64) -> Particles {
+    let tol = 1e-9 * dx;
+    let mut out = Particles::default();
+    for i in 0..p.len() {
+        let x = p.pos[i].x;
+        if x > x0 + tol {
+            out.push(p.kind[i], p.pos[i], p.vel[i], p.rho[i], p.mass[i]);
+        } else if x >= x0 - tol {
+            out.push(p.kind[i], p.pos[i], p.vel[i], p.rho[i], 0.5 * p.mass[i]);
+        }
+    }
+    out
+}
+
+fn near_body(faces: &[crate::body::Face], p: &Vec2, margin: f64) -> bool {
+    faces.iter().all(|f| (p - f.a).dot(&f.normal) < margin)
+}
+
+/// Keep the particles flagged in `keep`, renumbering ids 0..n.
+fn retain(p: Particles, keep: &[bool]) -> Particles {
+    let mut out = Particles::default();
+    for i in (0..p.len()).filter(|&i| keep[i]) {
+        out.push(p.kind[i], p.pos[i], p.vel[i], p.rho[i], p.mass[i]);
+    }
+    out
 }
 
 /// Bytes held per particle by the solver (state, derivatives, cell list and

@@ -14,6 +14,7 @@
 //! of the support (where W and grad W vanish to third order) can be missed.
 //! The step dt is chosen from the state at n (see `timestep`).
 
+use crate::body::RigidBody;
 use crate::cells::CellList;
 use crate::config::{Case, CaseError, DensityDiffusion, WallModel};
 use crate::diagnostics::{self, Instability};
@@ -45,18 +46,30 @@ pub struct Simulation {
     ghost: Vec<Vec2>,
     /// Renormalised density gradients (Antuono diffusion only).
     grad_rho: Vec<Vec2>,
+    /// The moving body, if the scene has one.
+    pub body: Option<RigidBody>,
+    /// Force of the fluid on the body from the last momentum pass (N/m).
+    pub body_force: Vec2,
+    body_acc: Vec2,
 }
 
 impl Simulation {
     /// Build the scene of a validated case and evaluate the initial derivatives.
     pub fn new(case: &Case) -> Result<Self, CaseError> {
+        let mut case = case.clone();
+        case.resolve()?;
         case.validate()?;
-        let params = Params::from_case(case);
-        let particles = scene::build_particles(case);
-        Ok(Self::from_particles(params, particles))
+        let params = Params::from_case(&case);
+        let particles = scene::build_particles(&case);
+        let body = case
+            .body
+            .as_ref()
+            .map(|b| RigidBody::new(b, params.dx, case.body_layers(), params.mirror.is_some()));
+
+        Ok(Self::from_particles(params, particles, body))
     }
 
-    pub fn from_particles(params: Params, particles: Particles) -> Self {
+    pub fn from_particles(params: Params, particles: Particles, body: Option<RigidBody>) -> Self {
         let n = particles.len();
         let mut sim = Simulation {
             params,
@@ -76,6 +89,9 @@ impl Simulation {
             wall: vec![WallState::default(); n],
             ghost: vec![Vec2::zeros(); n],
             grad_rho: Vec::new(),
+            body,
+            body_force: Vec2::zeros(),
+            body_acc: Vec2::zeros(),
         };
         // Initial derivatives: the momentum pass sorts and gives |a| for the first dt.
         sim.momentum_pass();
@@ -100,7 +116,7 @@ impl Simulation {
             .zip(pt.rho.par_iter_mut())
             .zip(pt.kind.par_iter())
             .for_each(|((p, rho), k)| {
-                if dbc && *k == Kind::Wall && *rho < eos.rho0 {
+                if dbc && k.is_solid() && *rho < eos.rho0 {
                     *rho = eos.rho0;
                 }
                 *p = eos.pressure(*rho);
@@ -115,7 +131,7 @@ impl Simulation {
                     &pt.kind,
                     &self.pressure,
                     &pt.rho,
-                    Vec2::zeros(),
+                    self.body_acc,
                     &mut self.wall,
                 );
                 let wall = &self.wall;
@@ -125,7 +141,7 @@ impl Simulation {
                     .zip(self.ghost.par_iter_mut())
                     .enumerate()
                     .for_each(|(i, ((p, rho), gv))| {
-                        if pt.kind[i] == Kind::Wall {
+                        if pt.kind[i].is_solid() {
                             *p = wall[i].p;
                             *rho = wall[i].rho;
                             *gv = wall[i].ghost;
@@ -150,6 +166,28 @@ impl Simulation {
             ghost: &self.ghost,
         };
         interaction::forces(prm, &self.cells, &fields, &mut pt.acc, &mut pt.xsph);
+        if let Some(b) = &self.body {
+            self.body_force = b.whole(interaction::body_force(prm, &self.cells, &fields));
+        }
+    }
+
+    /// Give the body particles the body's velocity at time t (and remember its
+    /// acceleration for the wall pressure).
+    fn set_body_motion(&mut self, t: f64) {
+        let Some(body) = &self.body else {
+            return;
+        };
+        let v = body.velocity(t);
+        self.body_acc = body.acceleration(t);
+        let pt = &mut self.particles;
+        pt.vel
+            .par_iter_mut()
+            .zip(pt.kind.par_iter())
+            .for_each(|(u, k)| {
+                if *k == Kind::Body {
+                    *u = v;
+                }
+            });
     }
 
     /// Continuity (and density diffusion) at the current state, on the cell list
@@ -193,18 +231,26 @@ impl Simulation {
             });
     }
 
-    /// Drift fluid positions by `tau` (v + xsph).
-    fn drift_positions(&mut self, tau: f64) {
+    /// Drift fluid positions by `tau` (v + xsph), and the body (rigidly) by
+    /// `tau` times its velocity at `t_body`.
+    fn drift_positions(&mut self, tau: f64, t_body: f64) {
+        let vb = self
+            .body
+            .as_ref()
+            .map_or(Vec2::zeros(), |b| b.velocity(t_body));
+        if let Some(b) = &mut self.body {
+            b.keel += vb * tau;
+        }
         let pt = &mut self.particles;
         pt.pos
             .par_iter_mut()
             .zip(pt.vel.par_iter())
             .zip(pt.xsph.par_iter())
             .zip(pt.kind.par_iter())
-            .for_each(|(((x, v), xs), k)| {
-                if k.is_fluid() {
-                    *x += (v + xs) * tau;
-                }
+            .for_each(|(((x, v), xs), k)| match k {
+                Kind::Fluid => *x += (v + xs) * tau,
+                Kind::Body => *x += vb * tau,
+                Kind::Wall => {}
             });
     }
 
@@ -228,10 +274,12 @@ impl Simulation {
     pub fn step(&mut self) -> Result<(), Instability> {
         let dt = self.dt;
         let half = 0.5 * dt;
+        let t0 = self.time;
         self.drift_density(half);
-        self.drift_positions(half);
+        self.drift_positions(half, t0);
         // Stop before a non-finite position reaches the cell list.
         self.check(self.step + 1, self.time + half)?;
+        self.set_body_motion(t0 + half);
         self.momentum_pass();
         let pt = &mut self.particles;
         pt.vel
@@ -243,10 +291,14 @@ impl Simulation {
                     *v += a * dt;
                 }
             });
-        self.drift_positions(half);
+        self.drift_positions(half, t0 + dt);
+        self.set_body_motion(t0 + dt);
         self.density_pass();
         self.drift_density(half);
+        let prm = &self.params;
+        crate::damping::apply(&prm.damping, &mut self.particles, dt, &|x| prm.rho_ref(x));
         self.time += dt;
+
         self.step += 1;
         self.check(self.step, self.time)?;
         self.update_dt();
@@ -294,6 +346,33 @@ impl Simulation {
             f.kind[k] = pt.kind[i] as u8;
         }
         f
+    }
+
+    /// Pressure at the body's surface probes (empty without a body).
+    pub fn probe_samples(&self) -> Vec<crate::probes::Sample> {
+        match &self.body {
+            Some(b) => {
+                let pts: Vec<Vec2> = b.probes.iter().map(|p| b.keel + p.at).collect();
+                crate::probes::sample_pressure(self, &pts)
+            }
+            None => Vec::new(),
+        }
+    }
+
+    /// The force on the body from its probes: F = - sum_k p_k n_k ds_k (N/m);
+    /// rejected (dry) samples count as zero pressure.
+    pub fn probe_force(&self, samples: &[crate::probes::Sample]) -> Vec2 {
+        let Some(b) = &self.body else {
+            return Vec2::zeros();
+        };
+        b.whole(
+            b.probes
+                .iter()
+                .zip(samples)
+                .fold(Vec2::zeros(), |f, (p, s)| {
+                    f - p.normal * (s.pressure * p.ds)
+                }),
+        )
     }
 
     /// The cell list of the last evaluation (for probes and post-processing).

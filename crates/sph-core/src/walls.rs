@@ -27,7 +27,8 @@ pub struct WallState {
 
 /// Wall pressure, density and ghost velocity by Adami extrapolation, written to
 /// `out` (one entry per particle, only walls filled; reused between steps).
-/// `acc_wall` is the walls' own acceleration (zero for fixed tank walls).
+/// Tank walls are fixed; body particles carry the body's acceleration `acc_body`,
+/// which enters the wall pressure as (g - a_w).
 pub fn adami_extrapolate(
     prm: &Params,
     cells: &CellList,
@@ -36,35 +37,35 @@ pub fn adami_extrapolate(
     kind: &[Kind],
     p: &[f64],
     rho: &[f64],
-    acc_wall: Vec2,
+    acc_body: Vec2,
     out: &mut [WallState],
 ) {
     let s2 = prm.kernel.support().powi(2);
     let g = prm.gravity;
     out.par_iter_mut().enumerate().for_each(|(w, o)| {
-        if kind[w] != Kind::Wall {
-            return;
-        }
+        let acc_wall = match kind[w] {
+            Kind::Fluid => return,
+            Kind::Wall => Vec2::zeros(),
+            Kind::Body => acc_body,
+        };
         let (mut sw, mut spw) = (0.0, 0.0);
         let mut srw = Vec2::zeros();
         let mut svw = Vec2::zeros();
-        for range in cells.neighbour_ranges(cells.cell_of[w] as usize) {
-            for f in range {
-                if kind[f] != Kind::Fluid {
-                    continue;
-                }
-                let r_wf = pos[w] - pos[f];
-                let r2 = r_wf.norm_squared();
-                if r2 >= s2 {
-                    continue;
-                }
-                let wk = prm.kernel.w(r2.sqrt());
-                sw += wk;
-                spw += p[f] * wk;
-                srw += r_wf * (rho[f] * wk);
-                svw += vel[f] * wk;
+        let mirror = prm.mirror.as_ref();
+        cells.for_each_neighbour(pos, &pos[w], s2, mirror, |f, r_wf, r2, m| {
+            if kind[f] != Kind::Fluid {
+                return;
             }
-        }
+            let wk = prm.kernel.w(r2.sqrt());
+            sw += wk;
+            spw += p[f] * wk;
+            srw += r_wf * (rho[f] * wk);
+            svw += match (m, mirror) {
+                (true, Some(mi)) => mi.image_vel(&vel[f]),
+                _ => vel[f],
+            } * wk;
+        });
+
         *o = if sw > 0.0 {
             let pw = (spw + (g - acc_wall).dot(&srw)) / sw;
             WallState {

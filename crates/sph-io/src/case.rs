@@ -94,12 +94,16 @@ pub fn parse_case(text: &str, path: &str, overrides: &[String]) -> Result<Case, 
             message: m,
         })?;
     }
-    let case: Case = root
+    let mut case: Case = root
         .try_into()
         .map_err(|e: toml::de::Error| LoadError::Syntax {
             path: path.to_string(),
             message: one_line(&e.to_string()),
         })?;
+    case.resolve().map_err(|source| LoadError::Invalid {
+        path: path.to_string(),
+        source,
+    })?;
     case.validate().map_err(|source| LoadError::Invalid {
         path: path.to_string(),
         source,

@@ -26,7 +26,7 @@ pub struct SeriesRow {
 }
 
 pub struct H5Writer {
-    file: hdf5::File,
+    pub(crate) file: hdf5::File,
     frames: hdf5::Group,
     series: hdf5::Group,
     n_series: usize,
@@ -143,5 +143,112 @@ impl H5Writer {
 
     pub fn flush(&self) -> hdf5::Result<()> {
         self.file.flush()
+    }
+}
+
+/// The /body group: probe geometry (relative to the keel) once, then one row per
+/// frame of time, keel position and probe pressures.
+///
+/// ```text
+/// /body        attrs: n_probes
+///     probe_surface (np, 2)  probe_at (np, 2)  probe_normal (np, 2)  probe_ds (np)  probe_face (np)
+///     time (nf)  keel (nf, 2)  force (nf, 2)  probe_pressure (nf, np)  probe_valid (nf, np, u8)
+/// ```
+pub struct BodyWriter {
+    group: hdf5::Group,
+    n_probes: usize,
+    rows: usize,
+}
+
+impl BodyWriter {
+    pub fn create(w: &H5Writer, probes: &[sph_core::body::Probe]) -> hdf5::Result<Self> {
+        let g = w.file.create_group("body")?;
+        let np = probes.len();
+        g.new_attr::<u64>()
+            .create("n_probes")?
+            .write_scalar(&(np as u64))?;
+        let arr2 = |f: &dyn Fn(&sph_core::body::Probe) -> sph_core::Vec2| {
+            let v: Vec<f64> = probes
+                .iter()
+                .flat_map(|p| {
+                    let q = f(p);
+                    [q.x, q.y]
+                })
+                .collect();
+            ndarray::Array2::from_shape_vec((np, 2), v).expect("np x 2")
+        };
+        g.new_dataset_builder()
+            .with_data(&arr2(&|p| p.surface))
+            .create("probe_surface")?;
+        g.new_dataset_builder()
+            .with_data(&arr2(&|p| p.at))
+            .create("probe_at")?;
+        g.new_dataset_builder()
+            .with_data(&arr2(&|p| p.normal))
+            .create("probe_normal")?;
+        let ds: Vec<f64> = probes.iter().map(|p| p.ds).collect();
+        g.new_dataset_builder().with_data(&ds).create("probe_ds")?;
+        let face: Vec<u32> = probes.iter().map(|p| p.face as u32).collect();
+        g.new_dataset_builder()
+            .with_data(&face)
+            .create("probe_face")?;
+        g.new_dataset::<f64>().chunk(64).shape(0..).create("time")?;
+        g.new_dataset::<f64>()
+            .chunk((64, 2))
+            .shape((0.., 2))
+            .create("keel")?;
+        g.new_dataset::<f64>()
+            .chunk((64, 2))
+            .shape((0.., 2))
+            .create("force")?;
+        let c = np.max(1);
+        g.new_dataset::<f64>()
+            .chunk((1, c))
+            .shape((0.., np))
+            .create("probe_pressure")?;
+        g.new_dataset::<u8>()
+            .chunk((1, c))
+            .shape((0.., np))
+            .create("probe_valid")?;
+        Ok(BodyWriter {
+            group: g,
+            n_probes: np,
+            rows: 0,
+        })
+    }
+
+    pub fn append(
+        &mut self,
+        time: f64,
+        keel: sph_core::Vec2,
+        force: sph_core::Vec2,
+        samples: &[sph_core::probes::Sample],
+    ) -> hdf5::Result<()> {
+        let r = self.rows;
+        let np = self.n_probes;
+        let t = self.group.dataset("time")?;
+        t.resize(r + 1)?;
+        t.write_slice(&[time], r..r + 1)?;
+        for (name, v) in [("keel", keel), ("force", force)] {
+            let d = self.group.dataset(name)?;
+            d.resize((r + 1, 2))?;
+            d.write_slice(&ndarray::arr2(&[[v.x, v.y]]), (r..r + 1, ..))?;
+        }
+        let p: Vec<f64> = samples.iter().map(|s| s.pressure).collect();
+        let ok: Vec<u8> = samples.iter().map(|s| s.valid as u8).collect();
+        let d = self.group.dataset("probe_pressure")?;
+        d.resize((r + 1, np))?;
+        d.write_slice(
+            &ndarray::Array2::from_shape_vec((1, np), p).expect("1 x np"),
+            (r..r + 1, ..),
+        )?;
+        let d = self.group.dataset("probe_valid")?;
+        d.resize((r + 1, np))?;
+        d.write_slice(
+            &ndarray::Array2::from_shape_vec((1, np), ok).expect("1 x np"),
+            (r..r + 1, ..),
+        )?;
+        self.rows += 1;
+        Ok(())
     }
 }

@@ -58,6 +58,7 @@ pub struct Summary {
     pub particles: usize,
     pub fluid_particles: usize,
     pub wall_particles: usize,
+    pub body_particles: usize,
     pub frames: usize,
     pub wall_seconds: f64,
     pub particle_steps_per_second: f64,
@@ -157,6 +158,12 @@ fn run_in_pool(
         ],
     )
     .map_err(|e| werr(&h5_path, e))?;
+    let mut body_out = match &sim.body {
+        Some(b) => {
+            Some(BodyOutput::create(&opts.out, &w, case, b).map_err(|e| werr(&opts.out, e))?)
+        }
+        None => None,
+    };
     let mut index: Vec<XdmfFrame> = Vec::new();
     let write_frame =
         |sim: &Simulation, w: &mut H5Writer, index: &mut Vec<XdmfFrame>| -> Result<(), RunError> {
@@ -178,35 +185,58 @@ fn run_in_pool(
         max_density_error: sim.max_density_error(),
     };
 
-    let end = case.time.end;
+    let end = case.end_time();
     let interval = case.frame_interval();
     let every = case.series_every() as u64;
     let mut rows = vec![row(&sim)];
     write_frame(&sim, &mut w, &mut index)?;
+    if let Some(b) = &mut body_out {
+        b.series(&sim).map_err(|e| werr(&opts.out, e))?;
+        b.frame(&sim).map_err(|e| werr(&opts.out, e))?;
+    }
     let mut next_frame = 1usize;
+    let probe_interval = case.probe_interval();
+    let mut next_probe = 1usize;
     let loop_start = Instant::now();
     let (mut status, mut message) = ("completed", String::new());
     // Stop when within a relative 1e-9 of the end, so round-off does not add a step.
     while sim.time < end * (1.0 - 1e-12) {
         let t_frame = (next_frame as f64 * interval).min(end);
+        let t_probe = (next_probe as f64 * probe_interval).min(end);
         // Land exactly on output times.
-        if sim.time + sim.dt > t_frame {
-            sim.dt = t_frame - sim.time;
+        let t_next = if body_out.is_some() {
+            t_frame.min(t_probe)
+        } else {
+            t_frame
+        };
+        if sim.time + sim.dt > t_next {
+            sim.dt = t_next - sim.time;
         }
         if let Err(e) = sim.step() {
             status = "unstable";
             message = e.to_string();
             break;
         }
-        if sim.step % every == 0 {
+        let at_frame = sim.time >= t_frame * (1.0 - 1e-12);
+        if sim.step % every == 0 || at_frame {
             rows.push(row(&sim));
+            if let Some(b) = &mut body_out {
+                b.series(&sim).map_err(|e| werr(&opts.out, e))?;
+            }
         }
-        if sim.time >= t_frame * (1.0 - 1e-12) {
+        if sim.time >= t_probe * (1.0 - 1e-12) {
+            if let Some(b) = &mut body_out {
+                b.frame(&sim).map_err(|e| werr(&opts.out, e))?;
+            }
+            next_probe += 1;
+        }
+        if at_frame {
             w.append_series(&rows).map_err(|e| werr(&h5_path, e))?;
             rows.clear();
             write_frame(&sim, &mut w, &mut index)?;
             next_frame += 1;
         }
+
         let elapsed = loop_start.elapsed().as_secs_f64();
         monitor.progress(&Progress {
             step: sim.step,
@@ -228,6 +258,7 @@ fn run_in_pool(
     }
     w.append_series(&rows).map_err(|e| werr(&h5_path, e))?;
     w.flush().map_err(|e| werr(&h5_path, e))?;
+    drop(body_out);
     let loop_secs = loop_start.elapsed().as_secs_f64();
     let summary = Summary {
         status: status.to_string(),
@@ -237,6 +268,7 @@ fn run_in_pool(
         particles: n,
         fluid_particles: sim.particles.count(Kind::Fluid),
         wall_particles: sim.particles.count(Kind::Wall),
+        body_particles: sim.particles.count(Kind::Body),
         frames: w.n_frames,
         wall_seconds: started.elapsed().as_secs_f64(),
         particle_steps_per_second: sim.step as f64 * n as f64 / loop_secs.max(1e-9),
@@ -251,4 +283,101 @@ fn run_in_pool(
     )
     .map_err(|e| werr(&sj, e))?;
     Ok(summary)
+}
+
+/// The body's outputs: DIR/body.csv (every series row), the /body group and, for
+/// a constant-speed entry, DIR/cp.csv (every frame).
+struct BodyOutput {
+    h5: crate::h5::BodyWriter,
+    csv: std::io::BufWriter<std::fs::File>,
+    cp: Option<(std::io::BufWriter<std::fs::File>, CpScale)>,
+}
+
+/// What turns a probe pressure into the similarity coordinates of wedge.md.
+struct CpScale {
+    /// Undisturbed free surface (m).
+    y_free: f64,
+    speed: f64,
+    /// Time of first contact of the keel (s).
+    t_contact: f64,
+    rho0: f64,
+}
+
+impl BodyOutput {
+    fn create(
+        dir: &Path,
+        w: &H5Writer,
+        case: &Case,
+        b: &sph_core::body::RigidBody,
+    ) -> Result<Self, String> {
+        use std::io::Write;
+        let h5 = crate::h5::BodyWriter::create(w, &b.probes).map_err(|e| e.to_string())?;
+        let mut csv = std::io::BufWriter::new(
+            std::fs::File::create(dir.join("body.csv")).map_err(|e| e.to_string())?,
+        );
+        writeln!(csv, "t,x,y,vx,vy,fx,fy,fx_probe,fy_probe").map_err(|e| e.to_string())?;
+        let cp = if b.config.motion == sph_core::config::MotionKind::Constant {
+            let mut f = std::io::BufWriter::new(
+                std::fs::File::create(dir.join("cp.csv")).map_err(|e| e.to_string())?,
+            );
+            writeln!(f, "t,z_over_vt,cp").map_err(|e| e.to_string())?;
+            let y_free = case.water_top();
+            Some((
+                f,
+                CpScale {
+                    y_free,
+                    speed: b.config.speed,
+                    t_contact: (b.keel0.y - y_free) / b.config.speed,
+                    rho0: case.fluid.rho0,
+                },
+            ))
+        } else {
+            None
+        };
+        Ok(BodyOutput { h5, csv, cp })
+    }
+
+    fn series(&mut self, sim: &Simulation) -> std::io::Result<()> {
+        use std::io::Write;
+        let b = sim.body.as_ref().expect("body output without body");
+        let fp = sim.probe_force(&sim.probe_samples());
+        let v = b.velocity(sim.time);
+        let f = sim.body_force;
+        writeln!(
+            self.csv,
+            "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+            sim.time, b.keel.x, b.keel.y, v.x, v.y, f.x, f.y, fp.x, fp.y
+        )
+    }
+
+    fn frame(&mut self, sim: &Simulation) -> Result<(), String> {
+        use std::io::Write;
+        let b = sim.body.as_ref().expect("body output without body");
+        let samples = sim.probe_samples();
+        self.h5
+            .append(sim.time, b.keel, sim.body_force, &samples)
+            .map_err(|e| e.to_string())?;
+        if let Some((f, sc)) = &mut self.cp {
+            let t = sim.time - sc.t_contact;
+            if t > 0.0 {
+                let q = 0.5 * sc.rho0 * sc.speed * sc.speed;
+                for (p, s) in b.probes.iter().zip(&samples) {
+                    // The inclined faces only (faces 0 and 1), where similarity holds.
+                    if p.face < 2 && s.valid {
+                        let z = b.keel.y + p.surface.y - sc.y_free;
+                        writeln!(
+                            f,
+                            "{:.9e},{:.6e},{:.6e}",
+                            sim.time,
+                            z / (sc.speed * t),
+                            s.pressure / q
+                        )
+                        .map_err(|e| e.to_string())?;
+                    }
+                }
+            }
+            f.flush().map_err(|e| e.to_string())?;
+        }
+        self.csv.flush().map_err(|e| e.to_string())
+    }
 }

@@ -1,0 +1,277 @@
+//! A rigid body made of boundary particles: geometry, prescribed motion, and
+//! the surface probes that measure its load.
+//!
+//! The body's particles use the same wall model as the tank (Adami et al. 2012),
+//! with the body's velocity in the continuity and viscous terms and its
+//! acceleration in the extrapolated wall pressure.
+
+use crate::config::Body;
+use crate::particles::Vec2;
+
+/// One straight face of the body surface; `normal` points out of the body, into the fluid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Face {
+    pub a: Vec2,
+    pub b: Vec2,
+    pub normal: Vec2,
+    /// Whether probes sample this face (the wetted faces: not the lid).
+    pub probed: bool,
+}
+
+impl Face {
+    fn length(&self) -> f64 {
+        (self.b - self.a).norm()
+    }
+
+    fn tangent(&self) -> Vec2 {
+        (self.b - self.a) / self.length()
+    }
+
+    /// Distance from a point to the face segment.
+    fn distance(&self, p: &Vec2) -> f64 {
+        let t = self.tangent();
+        let s = (p - self.a).dot(&t).clamp(0.0, self.length());
+        (p - (self.a + t * s)).norm()
+    }
+}
+
+/// A pressure probe on the surface, moving with the body. Positions are
+/// relative to the keel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Probe {
+    /// Index of the face it sits on.
+    pub face: usize,
+    /// The surface point it stands for.
+    pub surface: Vec2,
+    /// Where it samples: the surface point moved `probe_offset dx` into the fluid.
+    pub at: Vec2,
+    pub normal: Vec2,
+    /// Length of surface it represents (m).
+    pub ds: f64,
+}
+
+/// The faces of a symmetric wedge with its keel at the origin: the two inclined
+/// faces, the vertical sides above the knuckles, and a lid. The sides are at
+/// least `min_side` high (probed only when the case asks for sides), so that the
+/// body is nowhere thinner than its particle layers.
+pub fn wedge_faces(cfg: &Body, min_side: f64) -> Vec<Face> {
+    let b = cfg.half_breadth;
+    let rise = cfg.knuckle_rise();
+    let (sb, cb) = cfg.deadrise_deg.to_radians().sin_cos();
+    let keel = Vec2::zeros();
+    let (kr, kl) = (Vec2::new(b, rise), Vec2::new(-b, rise));
+    let top = rise + cfg.side_height.max(min_side);
+    let probed_sides = cfg.side_height > 0.0;
+    let mut faces = vec![
+        Face {
+            a: keel,
+            b: kr,
+            normal: Vec2::new(sb, -cb),
+            probed: true,
+        },
+        Face {
+            a: keel,
+            b: kl,
+            normal: Vec2::new(-sb, -cb),
+            probed: true,
+        },
+    ];
+    if top > rise {
+        faces.push(Face {
+            a: kr,
+            b: Vec2::new(b, top),
+            normal: Vec2::new(1.0, 0.0),
+            probed: probed_sides,
+        });
+        faces.push(Face {
+            a: kl,
+            b: Vec2::new(-b, top),
+            normal: Vec2::new(-1.0, 0.0),
+            probed: probed_sides,
+        });
+    }
+    faces.push(Face {
+        a: Vec2::new(-b, top),
+        b: Vec2::new(b, top),
+        normal: Vec2::new(0.0, 1.0),
+        probed: false,
+    });
+    faces
+}
+
+/// Whether a point lies inside the (convex) body bounded by `faces`.
+fn inside(faces: &[Face], p: &Vec2) -> bool {
+    faces.iter().all(|f| (p - f.a).dot(&f.normal) < 0.0)
+}
+
+/// Body particles relative to the keel: `layers` rows under each face, spaced dx
+/// along it and (k + 1/2) dx inside it. A point belongs to the face it was laid
+/// from only if that face is its nearest, so the rows of two faces meet along
+/// the bisector of their corner instead of overlapping; two points closer than
+/// dx/2 there are merged into their midpoint, which keeps a symmetric body
+/// symmetric.
+pub fn particles(faces: &[Face], dx: f64, layers: usize) -> Vec<Vec2> {
+    let mut pts: Vec<Vec2> = Vec::new();
+    for (i, f) in faces.iter().enumerate() {
+        let n = (f.length() / dx).round().max(1.0) as usize;
+        let ds = f.length() / n as f64;
+        let t = f.tangent();
+        for k in 0..layers {
+            let depth = (k as f64 + 0.5) * dx;
+            for j in 0..n {
+                let p = f.a + t * ((j as f64 + 0.5) * ds) - f.normal * depth;
+                if !inside(faces, &p) {
+                    continue;
+                }
+                let own = f.distance(&p);
+                let nearest = faces
+                    .iter()
+                    .enumerate()
+                    .all(|(m, g)| m == i || g.distance(&p) >= own - 1e-12 * dx);
+                if !nearest {
+                    continue;
+                }
+                match pts.iter_mut().find(|q| (**q - p).norm() <= 0.5 * dx) {
+                    Some(q) => *q = (*q + p) * 0.5,
+                    None => pts.push(p),
+                }
+            }
+        }
+    }
+    pts
+}
+
+/// Probes along the probed faces at spacing about dx, `offset` into the fluid.
+pub fn probes(faces: &[Face], dx: f64, offset: f64) -> Vec<Probe> {
+    let mut out = Vec::new();
+    for (i, f) in faces.iter().enumerate().filter(|(_, f)| f.probed) {
+        let n = (f.length() / dx).round().max(1.0) as usize;
+        let ds = f.length() / n as f64;
+        let t = f.tangent();
+        for j in 0..n {
+            let surface = f.a + t * ((j as f64 + 0.5) * ds);
+            out.push(Probe {
+                face: i,
+                surface,
+                at: surface + f.normal * offset,
+                normal: f.normal,
+                ds,
+            });
+        }
+    }
+    out
+}
+
+/// The state of the body during a run.
+#[derive(Debug, Clone)]
+pub struct RigidBody {
+    pub config: Body,
+    pub faces: Vec<Face>,
+    pub probes: Vec<Probe>,
+    /// Keel position (m).
+    pub keel: Vec2,
+    /// Keel position at t = 0 (m).
+    pub keel0: Vec2,
+    /// Whether only the half x >= keel is modelled (symmetry plane through the
+    /// keel): the probes cover that half, and forces are reported for the whole.
+    pub half: bool,
+}
+
+impl RigidBody {
+    pub fn new(config: &Body, dx: f64, layers: usize, half: bool) -> Self {
+        let faces = wedge_faces(config, layers as f64 * dx);
+        let mut probes = probes(&faces, dx, config.probe_offset * dx);
+        if half {
+            probes.retain(|p| p.surface.x > 0.0);
+        }
+        let k = config.keel.expect("a resolved case places the keel");
+        RigidBody {
+            config: config.clone(),
+            faces,
+            probes,
+            keel: Vec2::new(k[0], k[1]),
+            keel0: Vec2::new(k[0], k[1]),
+            half,
+        }
+    }
+
+    /// The force on the whole body from the force on its modelled part: with a
+    /// symmetry plane through the keel, twice the vertical part and no horizontal.
+    pub fn whole(&self, f: Vec2) -> Vec2 {
+        if self.half {
+            Vec2::new(0.0, 2.0 * f.y)
+        } else {
+            f
+        }
+    }
+
+    pub fn velocity(&self, t: f64) -> Vec2 {
+        let v = self.config.velocity(t);
+        Vec2::new(v[0], v[1])
+    }
+
+    pub fn acceleration(&self, t: f64) -> Vec2 {
+        let a = self.config.acceleration(t);
+        Vec2::new(a[0], a[1])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::MotionKind;
+
+    fn wedge(beta: f64, side: f64) -> Body {
+        Body {
+            shape: Default::default(),
+            deadrise_deg: beta,
+            half_breadth: 0.25,
+            side_height: side,
+            keel: Some([0.0, 0.0]),
+            motion: MotionKind::Constant,
+            speed: 1.0,
+            velocity_table: vec![],
+            layers: None,
+            probe_offset: 0.5,
+            wetted_fraction: 0.8,
+        }
+    }
+
+    #[test]
+    fn particles_fill_the_wedge_skin_without_overlap() {
+        for (beta, side) in [(10.0, 0.0), (30.0, 0.05), (45.0, 0.0)] {
+            let cfg = wedge(beta, side);
+            let dx = 0.01;
+            let faces = wedge_faces(&cfg, 3.0 * dx);
+            let pts = particles(&faces, dx, 3);
+            for (i, p) in pts.iter().enumerate() {
+                assert!(inside(&faces, p), "{beta}: particle outside");
+                let d = faces.iter().map(|f| f.distance(p)).fold(f64::MAX, f64::min);
+                assert!(d < 3.0 * dx, "{beta}: particle {d} deep");
+                for q in &pts[i + 1..] {
+                    assert!((p - q).norm() > 0.4 * dx, "{beta}: overlapping particles");
+                }
+            }
+            // No holes: every point of every face has a particle within 0.8 dx.
+            for f in &faces {
+                let n = (4.0 * f.length() / dx) as usize;
+                for j in 0..=n {
+                    let s = f.a + (f.b - f.a) * (j as f64 / n as f64);
+                    let d = pts.iter().map(|p| (p - s).norm()).fold(f64::MAX, f64::min);
+                    assert!(d < 0.8 * dx, "{beta}: hole of {d} at {s:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn probes_lie_outside_at_the_offset() {
+        let cfg = wedge(30.0, 0.05);
+        let faces = wedge_faces(&cfg, 0.03);
+        let pr = probes(&faces, 0.01, 0.005);
+
+        assert!(pr.iter().all(|p| !inside(&faces, &p.at)));
+        let len: f64 = pr.iter().filter(|p| p.face == 0).map(|p| p.ds).sum();
+        assert!((len - 0.25 / 30f64.to_radians().cos()).abs() < 1e-12);
+    }
+}
