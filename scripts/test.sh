@@ -9,3 +9,8 @@ cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo test --workspace --locked
 echo "rust tests done in $(( $(date +%s) - start )) s"
+# The Python module: built with maturin (dev profile, sharing the HDF5 build
+# above) and installed, then its tests.
+$py -m pip install --quiet --disable-pip-version-check ./crates/sph-py
+$py -m pytest tests/python -q
+echo "all tests done in $(( $(date +%s) - start )) s"

@@ -572,8 +572,7 @@ impl Case {
     }
 
     /// The tank of a resolved case.
-    pub fn tank
-(&self) -> &Tank {
+    pub fn tank(&self) -> &Tank {
         self.tank.as_ref().expect("a validated case has a tank")
     }
 

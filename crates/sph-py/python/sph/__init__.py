@@ -1,0 +1,222 @@
+"""sph: run 2D weakly-compressible SPH cases and read their results.
+
+The solver is the Rust crate sph-core; this package is a thin layer over it:
+
+>>> import sph
+>>> res = sph.run("cases/dam_break.toml", "out/dam_break",
+...               overrides={"resolution.dx": 0.05}, overwrite=True)
+>>> res.n_frames, res.summary["status"]
+>>> f = res.frame_at(0.3)          # dict of numpy arrays
+>>> f["position"].shape            # (n, 2)
+
+A run writes ``results.h5`` (frames and time series), ``results.xdmf`` (for
+ParaView) and ``summary.json`` into its output folder; :class:`Results` reads
+them back with h5py.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import warnings
+from pathlib import Path
+from typing import Any, Dict, Mapping, Optional, Sequence, Union
+
+import h5py
+import numpy as np
+
+from . import _core
+from ._core import CaseError, check, version
+
+__all__ = ["run", "check", "version", "Results", "CaseError", "__version__"]
+
+__version__: str = _core.__version__
+
+PathLike = Union[str, "os.PathLike[str]"]
+Overrides = Union[Mapping[str, Any], Sequence[str], None]
+
+#: The particle arrays of a frame, as stored in results.h5.
+FRAME_FIELDS = ("position", "velocity", "density", "pressure", "kind", "id")
+
+
+def run(
+    case_path: PathLike,
+    out: PathLike,
+    overrides: Overrides = None,
+    threads: Optional[int] = None,
+    overwrite: bool = False,
+) -> "Results":
+    """Run a case file and return its :class:`Results`.
+
+    Parameters
+    ----------
+    case_path:
+        The case file (TOML).
+    out:
+        The output folder; created if needed. It must not already hold a run
+        unless ``overwrite`` is true.
+    overrides:
+        Case keys to change, as a dict ``{"resolution.dx": 0.01}`` (values are
+        bools, numbers, strings or lists) or as a list of ``"key=value"`` strings
+        like the command line's ``--set``.
+    threads:
+        Worker threads; default all cores.
+    overwrite:
+        Replace a run already in ``out``.
+
+    Settings that are valid but likely to spoil the result (see ``check()``'s
+    ``"warnings"``) are issued as UserWarnings before the run starts.
+
+    The GIL is released while the case runs. Ctrl-C stops the run after the
+    current step, keeping what was written, and raises KeyboardInterrupt.
+    A run that went unstable returns normally (``summary["status"] ==
+    "unstable"``, with the reason in ``summary["message"]``) and warns.
+
+    Raises :class:`CaseError` (a ValueError) for a bad case or override,
+    OSError for files that cannot be read or written, RuntimeError otherwise.
+    """
+    summary = _core.run(
+        os.fspath(case_path), os.fspath(out), overrides, threads, overwrite
+    )
+    if summary.get("status") == "unstable":
+        warnings.warn(
+            f"the run went unstable: {summary.get('message', '')}",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    return Results(out, summary=summary)
+
+
+class Results:
+    """The output folder of a run: ``results.h5`` read with h5py, plus ``summary.json``.
+
+    The file is opened for each access and closed again, so a Results object
+    never keeps the run's file locked (a later run may overwrite it) and sees
+    frames that a run still in progress adds.
+    """
+
+    def __init__(self, out_dir: PathLike, summary: Optional[Dict[str, Any]] = None):
+        """Open the run in ``out_dir`` (which must hold ``results.h5``).
+
+        ``summary`` is used instead of reading ``summary.json`` when given.
+        """
+        self.path = Path(out_dir)
+        self.h5_path = self.path / "results.h5"
+        if not self.h5_path.is_file():
+            raise FileNotFoundError(
+                f"{self.h5_path}: no results.h5 (is {self.path} the output folder of a run?)"
+            )
+        self._summary = summary
+        with self._open():
+            pass  # fail now, not at first use, if it is not an HDF5 file
+
+    def _open(self) -> h5py.File:
+        """Open results.h5 read-only (a context manager)."""
+        return h5py.File(self.h5_path, "r")
+
+    def __repr__(self) -> str:
+        """A short description: folder and number of frames."""
+        return f"Results({str(self.path)!r}, n_frames={self.n_frames})"
+
+    def __len__(self) -> int:
+        """The number of frames."""
+        return self.n_frames
+
+    @property
+    def n_frames(self) -> int:
+        """The number of particle frames in the file."""
+        with self._open() as f:
+            return len(f["frames"])
+
+    def _frame_names(self, f: h5py.File) -> list:
+        """The frame groups' names in time order."""
+        return sorted(f["frames"].keys())
+
+    @property
+    def times(self) -> np.ndarray:
+        """The simulated time of each frame (s), as a float64 array."""
+        with self._open() as f:
+            frames = f["frames"]
+            return np.array(
+                [frames[name].attrs["time"] for name in self._frame_names(f)],
+                dtype=np.float64,
+            )
+
+    @property
+    def steps(self) -> np.ndarray:
+        """The step number of each frame, as a uint64 array."""
+        with self._open() as f:
+            frames = f["frames"]
+            return np.array(
+                [frames[name].attrs["step"] for name in self._frame_names(f)],
+                dtype=np.uint64,
+            )
+
+    def frame(self, i: int) -> Dict[str, np.ndarray]:
+        """Frame ``i`` (negative counts from the end) as a dict of numpy arrays.
+
+        Keys: ``position`` (n, 2), ``velocity`` (n, 2), ``density`` (n),
+        ``pressure`` (n), ``kind`` (n, uint8: 0 fluid, 1 wall, 2 body) and ``id``
+        (n, uint32). Particles are ordered by id.
+        """
+        with self._open() as f:
+            names = self._frame_names(f)
+            n = len(names)
+            if not -n <= i < n:
+                raise IndexError(f"frame {i} out of range ({n} frames)")
+            g = f["frames"][names[i]]
+            return {name: g[name][()] for name in FRAME_FIELDS}
+
+    def frame_at(self, t: float) -> Dict[str, np.ndarray]:
+        """The frame nearest to simulated time ``t`` (s); see :meth:`frame`."""
+        times = self.times
+        if len(times) == 0:
+            raise IndexError("the run has no frames")
+        return self.frame(int(np.argmin(np.abs(times - t))))
+
+    @property
+    def series(self) -> Dict[str, np.ndarray]:
+        """The global time series (/series): ``time``, ``step``, ``dt``,
+        ``kinetic_energy`` and ``max_density_error``, one entry per row."""
+        with self._open() as f:
+            return {name: ds[()] for name, ds in f["series"].items()}
+
+    @property
+    def body(self) -> Optional[Dict[str, np.ndarray]]:
+        """The rigid body's output (/body: probe geometry, and per frame the time,
+        keel position, force and probe pressures) as numpy arrays; None when the
+        case has no body."""
+        with self._open() as f:
+            if "body" not in f:
+                return None
+            g = f["body"]
+            return {
+                name: ds[()] for name, ds in g.items() if isinstance(ds, h5py.Dataset)
+            }
+
+    @property
+    def case(self) -> str:
+        """The resolved case (TOML, every default filled in) the run used."""
+        with self._open() as f:
+            value = f.attrs["case"]
+        return value.decode() if isinstance(value, bytes) else str(value)
+
+    @property
+    def attrs(self) -> Dict[str, Any]:
+        """The file's root attributes (program, version, case, dx, h, c0, rho0, ...)."""
+        with self._open() as f:
+            return {
+                k: (v.decode() if isinstance(v, bytes) else v)
+                for k, v in f.attrs.items()
+            }
+
+    @property
+    def summary(self) -> Optional[Dict[str, Any]]:
+        """The run summary (summary.json): status, steps, time, particle counts,
+        wall time, ...; None if the run wrote none (it was killed)."""
+        if self._summary is None:
+            p = self.path / "summary.json"
+            if not p.is_file():
+                return None
+            self._summary = json.loads(p.read_text())
+        return self._summary

@@ -1,0 +1,76 @@
+"""Type stubs for sph._core, the compiled part of the sph package."""
+
+import os
+from typing import Any, List, Mapping, Optional, Sequence, TypedDict, Union
+
+__version__: str
+
+_Path = Union[str, "os.PathLike[str]"]
+_Overrides = Union[Mapping[str, Any], Sequence[str], None]
+
+class CaseError(ValueError):
+    """A problem with a case file or an override (bad TOML, unknown key, invalid value)."""
+
+class Summary(TypedDict):
+    """summary.json of a run."""
+
+    status: str  # "completed", "unstable" or "interrupted"
+    message: str
+    steps: int
+    time: float
+    particles: int
+    fluid_particles: int
+    wall_particles: int
+    body_particles: int
+    frames: int
+    wall_seconds: float
+    particle_steps_per_second: float
+    threads: int
+    version: str
+    warnings: List[str]
+
+class DtLimits(TypedDict):
+    acoustic: float
+    force: float
+    viscous: float
+
+class CheckResult(TypedDict):
+    """What check() reports about a case."""
+
+    case: str
+    name: str
+    description: str
+    warnings: List[str]
+    particles: int
+    fluid_particles: int
+    wall_particles: int
+    body_particles: int
+    dx: float
+    h: float
+    h_over_dx: float
+    c0: float
+    max_speed: float
+    dt: float
+    dt_limits: DtLimits
+    end: float
+    frame_interval: float
+    frames: int
+    steps_estimate: float
+    memory_bytes: int
+
+def run(
+    case_path: _Path,
+    out: _Path,
+    overrides: _Overrides = None,
+    threads: Optional[int] = None,
+    overwrite: bool = False,
+) -> Summary:
+    """Run a case, writing results.h5, results.xdmf and summary.json into `out`;
+    returns the summary. The case's warnings are issued as UserWarnings first.
+    Releases the GIL; KeyboardInterrupt stops the run."""
+
+def check(case_path: _Path, overrides: _Overrides = None) -> CheckResult:
+    """Validate a case (with overrides) and describe it without running it."""
+
+def version() -> str:
+    """The version of the solver."""

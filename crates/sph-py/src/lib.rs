@@ -1,0 +1,321 @@
+//! `sph._core`: the compiled part of the Python module `sph`, a thin layer over
+//! sph-io. Runs release the GIL; Ctrl-C (or any Python signal handler that
+//! raises) stops a run cleanly: the frames written so far and summary.json stay,
+//! and the exception is raised once the run has stopped.
+//!
+//! The Python package (`python/sph/__init__.py`) wraps these functions and reads
+//! the results with h5py.
+
+use pyo3::exceptions::{
+    PyFileExistsError, PyFileNotFoundError, PyIsADirectoryError, PyOSError, PyPermissionError,
+    PyRuntimeError, PyTypeError, PyUserWarning, PyValueError,
+};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use sph_core::{scene, Case, Kind, Simulation};
+use sph_io::{LoadError, Monitor, Progress, RunError, RunOptions, Summary};
+use std::ffi::CString;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
+pyo3::create_exception!(
+    sph,
+    CaseError,
+    PyValueError,
+    "A problem with a case file or an override (bad TOML, unknown key, invalid value)."
+);
+
+/// How often a running case looks for Python signals (Ctrl-C).
+const SIGNAL_POLL: Duration = Duration::from_millis(200);
+
+/// An `OSError` of the subclass matching `kind`. The message names the path, as
+/// the CLI's does (`filename` is left unset: it would replace the message in `str()`).
+fn os_error(kind: std::io::ErrorKind, message: String) -> PyErr {
+    use std::io::ErrorKind as K;
+    match kind {
+        K::NotFound => PyFileNotFoundError::new_err(message),
+        K::PermissionDenied => PyPermissionError::new_err(message),
+        K::IsADirectory => PyIsADirectoryError::new_err(message),
+        K::AlreadyExists => PyFileExistsError::new_err(message),
+        _ => PyOSError::new_err(message),
+    }
+}
+
+fn load_error(e: LoadError) -> PyErr {
+    match &e {
+        LoadError::Read { source, .. } => os_error(source.kind(), e.to_string()),
+        // The CLI says `--set key=value: ...`; here it is an entry of `overrides`.
+        LoadError::Override { text, message } => {
+            CaseError::new_err(format!("override {text}: {message}"))
+        }
+        _ => CaseError::new_err(e.to_string()),
+    }
+}
+
+fn run_error(e: RunError) -> PyErr {
+    match e {
+        RunError::Case(c) => CaseError::new_err(c.to_string()),
+        RunError::Output { .. } => {
+            // The CLI's advice, in Python terms.
+            let message = e.to_string().replace("--overwrite", "overwrite=True");
+            let kind = if message.contains("already holds a run") {
+                std::io::ErrorKind::AlreadyExists
+            } else {
+                std::io::ErrorKind::Other
+            };
+            os_error(kind, message)
+        }
+        RunError::Write { .. } => os_error(std::io::ErrorKind::Other, e.to_string()),
+        RunError::Threads(_) => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+/// A float as a TOML float (always with a point or an exponent, so that it stays a float).
+fn toml_float(x: f64) -> String {
+    if x.is_nan() {
+        "nan".to_string()
+    } else {
+        // Debug formatting gives the shortest round-tripping form: 0.1, 1.0, 1e-7, inf, -inf.
+        format!("{x:?}")
+    }
+}
+
+/// A Python value as TOML value text: bool -> true/false, str -> quoted string,
+/// int/float as numbers (numpy scalars too), list/tuple -> array.
+fn toml_value(v: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(b) = v.cast::<PyBool>() {
+        return Ok(if b.is_true() { "true" } else { "false" }.to_string());
+    }
+    if v.is_instance_of::<PyInt>() {
+        return Ok(v.str()?.to_cow()?.into_owned());
+    }
+    if let Ok(f) = v.cast::<PyFloat>() {
+        return Ok(toml_float(f.value()));
+    }
+    if let Ok(s) = v.cast::<PyString>() {
+        // A JSON string literal is a valid TOML basic string.
+        return Ok(serde_json::to_string(&s.to_cow()?).expect("a string serialises"));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let items = v
+            .try_iter()?
+            .map(|item| toml_value(&item?))
+            .collect::<PyResult<Vec<_>>>()?;
+        return Ok(format!("[{}]", items.join(", ")));
+    }
+    // Other numbers (numpy scalars): integers through __index__, reals through __float__.
+    if v.hasattr("__index__")? {
+        return Ok(v.call_method0("__index__")?.str()?.to_cow()?.into_owned());
+    }
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(toml_float(x));
+    }
+    Err(PyTypeError::new_err(format!(
+        "cannot use a {} as a case value (use a bool, number, str or list)",
+        v.get_type().name()?
+    )))
+}
+
+/// `overrides` as `key=value` strings: a dict {dotted key: value} or a list of
+/// "key=value" strings (the CLI's `--set` syntax), applied in order.
+fn override_strings(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
+    let Some(o) = overrides else {
+        return Ok(Vec::new());
+    };
+    if o.is_none() {
+        return Ok(Vec::new());
+    }
+    if let Ok(d) = o.cast::<PyDict>() {
+        return d
+            .iter()
+            .map(|(k, v)| {
+                let key: String = k
+                    .extract()
+                    .map_err(|_| PyTypeError::new_err("override keys must be str"))?;
+                Ok(format!("{key}={}", toml_value(&v)?))
+            })
+            .collect();
+    }
+    if o.is_instance_of::<PyString>() {
+        return Err(PyTypeError::new_err(
+            "overrides must be a dict or a list of \"key=value\" strings, not a str",
+        ));
+    }
+    o.try_iter()
+        .map_err(|_| {
+            PyTypeError::new_err("overrides must be a dict or a list of \"key=value\" strings")
+        })?
+        .map(|item| {
+            item?
+                .extract::<String>()
+                .map_err(|_| PyTypeError::new_err("override list items must be \"key=value\" str"))
+        })
+        .collect()
+}
+
+fn load(case_path: &Path, overrides: &[String]) -> PyResult<Case> {
+    sph_io::load_case(case_path, overrides).map_err(load_error)
+}
+
+/// Issue the case's warnings (valid settings likely to spoil the result) as
+/// UserWarnings, pointing at the caller of `sph.run`.
+fn warn_case(py: Python<'_>, case_path: &Path, case: &Case) -> PyResult<()> {
+    for w in case.warnings() {
+        let text = format!("{}: {w}", case_path.display()).replace('\0', " ");
+        let text = CString::new(text).expect("no NUL left");
+        // Level 1 is the caller of `_core.run` (the `sph.run` wrapper), 2 its caller.
+        PyErr::warn(py, py.get_type::<PyUserWarning>().as_any(), &text, 2)?;
+    }
+    Ok(())
+}
+
+/// A Python dict from anything serialisable, through JSON (keeps key order).
+fn to_py_dict<'py>(py: Python<'py>, value: &Summary) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// Stops the run when the watching (Python) thread has seen a signal.
+struct StopFlag<'a>(&'a AtomicBool);
+
+impl Monitor for StopFlag<'_> {
+    fn progress(&mut self, _: &Progress) {}
+    fn stop_requested(&mut self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
+/// Run a case, writing results.h5, results.xdmf and summary.json into `out`.
+///
+/// `overrides` is a dict {dotted key: value} or a list of "key=value" strings.
+/// `threads` defaults to all cores. The case's warnings (settings likely to spoil
+/// the result) are issued as UserWarnings first. Returns the run summary
+/// (summary.json) as a dict; a run that went unstable returns normally with status
+/// "unstable". The GIL is released while the case runs; KeyboardInterrupt stops it
+/// after the current step (status "interrupted" in summary.json) and is then raised.
+#[pyfunction]
+#[pyo3(signature = (case_path, out, overrides=None, threads=None, overwrite=false))]
+fn run<'py>(
+    py: Python<'py>,
+    case_path: PathBuf,
+    out: PathBuf,
+    overrides: Option<&Bound<'py, PyAny>>,
+    threads: Option<usize>,
+    overwrite: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    if threads == Some(0) {
+        return Err(PyValueError::new_err("threads must be at least 1"));
+    }
+    let overrides = override_strings(overrides)?;
+    let case = load(&case_path, &overrides)?;
+    warn_case(py, &case_path, &case)?;
+    let opts = RunOptions {
+        out,
+        threads,
+        overwrite,
+    };
+    let stop = AtomicBool::new(false);
+    let mut interrupt: Option<PyErr> = None;
+    // The run goes on a thread of its own; this (the caller's, usually the main)
+    // thread waits for it and checks for signals, which Python only handles on the
+    // main thread.
+    let result = py.detach(|| {
+        std::thread::scope(|s| {
+            let (done_tx, done_rx) = mpsc::channel::<()>();
+            let worker = s.spawn(|| {
+                let _done = done_tx; // dropped, so signalled, however the run ends
+                sph_io::run_case(&case, &opts, &mut StopFlag(&stop))
+            });
+            while let Err(mpsc::RecvTimeoutError::Timeout) = done_rx.recv_timeout(SIGNAL_POLL) {
+                if interrupt.is_none() {
+                    if let Err(e) = Python::attach(|py| py.check_signals()) {
+                        interrupt = Some(e);
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                }
+            }
+            worker
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+        })
+    });
+    if let Some(e) = interrupt {
+        return Err(e);
+    }
+    let summary = result.map_err(run_error)?;
+    to_py_dict(py, &summary)
+}
+
+/// Validate a case (with overrides) and describe it without running it.
+///
+/// Returns a dict: "case" (the resolved TOML, every default filled in), "name",
+/// "description", "warnings" (settings likely to spoil the result), "particles",
+/// "fluid_particles", "wall_particles", "body_particles", "dx", "h", "h_over_dx",
+/// "c0", "max_speed", "dt" (the first time step) and "dt_limits" (acoustic, force,
+/// viscous), "end", "frame_interval", "frames", "steps_estimate" and
+/// "memory_bytes" (solver memory, approximate).
+#[pyfunction]
+#[pyo3(signature = (case_path, overrides=None))]
+fn check<'py>(
+    py: Python<'py>,
+    case_path: PathBuf,
+    overrides: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let overrides = override_strings(overrides)?;
+    let case = load(&case_path, &overrides)?;
+    let sim = py
+        .detach(|| Simulation::new(&case))
+        .map_err(|e| CaseError::new_err(e.to_string()))?;
+    let count = |k| sim.particles.count(k);
+    let (nf, nw, nb) = (count(Kind::Fluid), count(Kind::Wall), count(Kind::Body));
+    let n = sim.particles.len();
+    let prm = &sim.params;
+    let end = case.end_time();
+    let interval = case.frame_interval();
+    let d = PyDict::new(py);
+    d.set_item("case", sph_io::case::resolved_toml(&case))?;
+    d.set_item("name", &case.scene.name)?;
+    d.set_item("description", &case.scene.description)?;
+    d.set_item("warnings", case.warnings())?;
+    d.set_item("particles", n)?;
+    d.set_item("fluid_particles", nf)?;
+    d.set_item("wall_particles", nw)?;
+    d.set_item("body_particles", nb)?;
+    d.set_item("dx", prm.dx)?;
+    d.set_item("h", prm.h)?;
+    d.set_item("h_over_dx", case.resolution.h_over_dx)?;
+    d.set_item("c0", prm.eos.c0)?;
+    d.set_item("max_speed", prm.max_speed)?;
+    d.set_item("dt", sim.dt)?;
+    let limits = PyDict::new(py);
+    limits.set_item("acoustic", sim.limits.acoustic)?;
+    limits.set_item("force", sim.limits.force)?;
+    limits.set_item("viscous", sim.limits.viscous)?;
+    d.set_item("dt_limits", limits)?;
+    d.set_item("end", end)?;
+    d.set_item("frame_interval", interval)?;
+    // Frames at every interval before the end, plus the initial and the final one.
+    d.set_item("frames", (end / interval - 1e-9).ceil() as usize + 1)?;
+    d.set_item("steps_estimate", end / sim.dt)?;
+    d.set_item("memory_bytes", n * scene::BYTES_PER_PARTICLE)?;
+    Ok(d)
+}
+
+/// The version of the solver (the sph-io crate).
+#[pyfunction]
+fn version() -> &'static str {
+    sph_io::runner::VERSION
+}
+
+#[pymodule]
+#[pyo3(name = "_core")]
+fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(check, m)?)?;
+    m.add_function(wrap_pyfunction!(version, m)?)?;
+    m.add("CaseError", m.py().get_type::<CaseError>())?;
+    m.add("__version__", sph_io::runner::VERSION)?;
+    Ok(())
+}

@@ -1,0 +1,218 @@
+"""Tests of the Python module `sph` (crates/sph-py): runs from Python, reading the
+results back, agreement with the `sph` command line, and error reporting.
+
+Needs the module installed (`pip install ./crates/sph-py`). The command-line
+comparison uses target/debug/sph, else target/release/sph, else builds it.
+"""
+
+import os
+import signal
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sph
+
+ROOT = Path(__file__).resolve().parents[2]
+DAM_BREAK = ROOT / "cases" / "dam_break.toml"
+SHORT = {
+    "resolution.dx": 0.1,
+    "time.end": 0.05,
+    "output.frame_interval": 0.025,
+}
+
+
+def cli_binary() -> Path:
+    """The `sph` binary, built with cargo if there is none."""
+    for profile in ("debug", "release"):
+        p = ROOT / "target" / profile / "sph"
+        if p.is_file():
+            return p
+    subprocess.run(["cargo", "build", "-p", "sph-cli"], cwd=ROOT, check=True)
+    p = ROOT / "target" / "debug" / "sph"
+    assert p.is_file(), f"cargo build -p sph-cli did not produce {p}"
+    return p
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    """The short dam break run from Python on one thread."""
+    out = tmp_path_factory.mktemp("py") / "run"
+    return sph.run(DAM_BREAK, out, overrides=SHORT, threads=1)
+
+
+def test_version():
+    v = sph.version()
+    assert isinstance(v, str) and v
+    assert sph.__version__ == v
+
+
+def test_run_reads_back(short_run):
+    res = short_run
+    s = res.summary
+    assert s["status"] == "completed"
+    assert s["threads"] == 1
+    assert s["frames"] == 3
+    assert res.n_frames == 3 == len(res)
+    np.testing.assert_allclose(res.times, [0.0, 0.025, 0.05], rtol=0, atol=1e-12)
+    n = s["particles"]
+    assert n > 0
+    for i in range(3):
+        f = res.frame(i)
+        assert f["position"].shape == (n, 2)
+        assert f["velocity"].shape == (n, 2)
+        for key in ("density", "pressure", "kind", "id"):
+            assert f[key].shape == (n,)
+        assert f["position"].dtype == np.float64
+        np.testing.assert_array_equal(f["id"], np.arange(n))
+        assert np.count_nonzero(f["kind"] == 0) == s["fluid_particles"]
+    # Water has started to fall and spread.
+    assert not np.array_equal(res.frame(0)["position"], res.frame(-1)["position"])
+    np.testing.assert_array_equal(res.frame_at(0.026)["position"], res.frame(1)["position"])
+    series = res.series
+    assert set(series) >= {"time", "step", "dt", "kinetic_energy", "max_density_error"}
+    # Rows from t = 0, in order, every few steps (output.series_every).
+    assert series["time"][0] == 0.0 and series["step"][0] == 0
+    assert np.all(np.diff(series["time"]) > 0) and series["time"][-1] <= 0.05 + 1e-12
+    assert np.all(np.diff(series["step"].astype(np.int64)) > 0)
+    assert len(series["time"]) == len(series["kinetic_energy"]) > 1
+    assert res.body is None
+    assert "dx = 0.1" in res.case
+    # A fresh Results reads the same folder.
+    again = sph.Results(res.path)
+    assert again.summary == s
+    with pytest.raises(IndexError):
+        res.frame(3)
+
+
+def test_cli_gives_bitwise_equal_positions(short_run, tmp_path):
+    out = tmp_path / "cli"
+    cmd = [str(cli_binary()), "run", str(DAM_BREAK), "--out", str(out), "--threads", "1"]
+    for k, v in SHORT.items():
+        cmd += ["--set", f"{k}={v}"]
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
+    cli = sph.Results(out)
+    assert cli.n_frames == short_run.n_frames
+    np.testing.assert_array_equal(cli.times, short_run.times)
+    for i in range(cli.n_frames):
+        a, b = cli.frame(i), short_run.frame(i)
+        assert a["position"].tobytes() == b["position"].tobytes(), f"frame {i}"
+        assert a["density"].tobytes() == b["density"].tobytes(), f"frame {i}"
+
+
+def test_overrides_as_list_match_dict(tmp_path):
+    info_dict = sph.check(DAM_BREAK, SHORT)
+    info_list = sph.check(DAM_BREAK, [f"{k}={v}" for k, v in SHORT.items()])
+    assert info_dict == info_list
+
+
+def test_existing_run_needs_overwrite(short_run):
+    with pytest.raises(FileExistsError, match="overwrite=True"):
+        sph.run(DAM_BREAK, short_run.path, overrides=SHORT)
+
+
+def test_missing_case_file(tmp_path):
+    missing = tmp_path / "no_such_case.toml"
+    with pytest.raises((OSError, ValueError)) as e:
+        sph.run(missing, tmp_path / "out")
+    assert str(missing) in str(e.value)
+    with pytest.raises(FileNotFoundError):
+        sph.check(missing)
+    assert not (tmp_path / "out").exists()
+
+
+def test_unknown_override_key(tmp_path):
+    with pytest.raises(ValueError, match="bogus_key"):
+        sph.check(DAM_BREAK, {"time.bogus_key": 1.0})
+    with pytest.raises(sph.CaseError, match="bogus_key"):
+        sph.run(DAM_BREAK, tmp_path / "out", {"time.bogus_key": 1.0})
+
+
+def test_bad_overrides():
+    out_of_range = r"override water\.5\.x=\[0, 1\]: index 5 is out of range"
+    with pytest.raises(sph.CaseError, match=out_of_range):
+        sph.check(DAM_BREAK, {"water.5.x": [0, 1]})
+    with pytest.raises(sph.CaseError, match="expected key=value"):
+        sph.check(DAM_BREAK, ["time.end"])
+    with pytest.raises(TypeError):
+        sph.check(DAM_BREAK, "time.end=1")
+    with pytest.raises(ValueError, match="threads"):
+        sph.run(DAM_BREAK, "unused", threads=0)
+
+
+def test_invalid_value_names_key():
+    with pytest.raises(sph.CaseError, match="resolution.dx"):
+        sph.check(DAM_BREAK, {"resolution.dx": -1.0})
+
+
+def test_case_warnings(tmp_path):
+    """A low speed of sound is valid but warned about, as by the CLI."""
+    low_c0 = dict(SHORT, **{"fluid.c0_factor": 5.0, "time.end": 0.01})
+    assert sph.check(DAM_BREAK, SHORT)["warnings"] == []
+    info = sph.check(DAM_BREAK, low_c0)
+    assert any("fluid.c0" in w for w in info["warnings"])
+    with pytest.warns(UserWarning, match="fluid.c0"):
+        res = sph.run(DAM_BREAK, tmp_path / "low_c0", low_c0, threads=1)
+    assert res.summary["warnings"] == info["warnings"]
+
+
+def test_check():
+    info = sph.check(DAM_BREAK, {"resolution.dx": 0.1})
+    assert info["fluid_particles"] > 0 and info["wall_particles"] > 0
+    assert info["particles"] == info["fluid_particles"] + info["wall_particles"]
+    assert info["c0"] > 0 and info["dt"] > 0 and info["h"] > 0
+    assert "[resolution]" in info["case"]
+    # Strings and lists go through as TOML strings and arrays.
+    info2 = sph.check(
+        DAM_BREAK,
+        {
+            "resolution.dx": 0.1,
+            "physics.density_diffusion": "molteni",
+            "physics.gravity": [0, -9.0],
+        },
+    )
+    assert 'density_diffusion = "molteni"' in info2["case"]
+    assert info2["c0"] < info["c0"]
+
+
+def test_interrupt_stops_run_and_gil_is_released(tmp_path):
+    """Ctrl-C (SIGINT) during a run raises KeyboardInterrupt soon after, leaves a
+    readable file and summary.json with status "interrupted"; meanwhile other
+    Python threads run (the GIL is released)."""
+    out = tmp_path / "long"
+    ticks = []
+    stop_ticking = threading.Event()
+
+    def tick():
+        while not stop_ticking.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.01)
+
+    # A shell starts background jobs with SIGINT ignored, and Python then installs
+    # no handler: put Python's own in place for the test.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    ticker = threading.Thread(target=tick)
+    timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))
+    ticker.start()
+    started = time.monotonic()
+    timer.start()
+    try:
+        # About 30 s of work on two cores (so a missed interrupt fails the test
+        # rather than hanging it); the interrupt comes after 1 s.
+        with pytest.raises(KeyboardInterrupt):
+            sph.run(DAM_BREAK, out, overrides={"resolution.dx": 0.02, "time.end": 0.6})
+    finally:
+        timer.cancel()
+        stop_ticking.set()
+        ticker.join()
+        signal.signal(signal.SIGINT, previous)
+    assert time.monotonic() - started < 10
+    assert len([t for t in ticks if t > started + 0.2]) > 10
+    res = sph.Results(out)
+    assert res.summary["status"] == "interrupted"
+    assert res.n_frames >= 1
+    assert res.frame(-1)["position"].shape == (res.summary["particles"], 2)
