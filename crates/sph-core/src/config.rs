@@ -278,7 +278,7 @@ pub struct Output {
     #[serde(default)]
     pub series_every: Option<usize>,
     /// Simulated time between body-probe samples (/body in results.h5 and
-    /// cp.csv); default the frame interval.
+    /// cp.csv); default end / 100.
     #[serde(default)]
     pub probe_interval: Option<f64>,
 }
@@ -861,10 +861,11 @@ impl Case {
         self.output.frame_interval.unwrap_or(self.end_time() / 20.0)
     }
 
+    /// Body-probe sampling interval: given, or a hundredth of the run.
     pub fn probe_interval(&self) -> f64 {
         self.output
             .probe_interval
-            .unwrap_or_else(|| self.frame_interval())
+            .unwrap_or_else(|| self.end_time() / 100.0)
     }
 
     pub fn series_every(&self) -> usize {

@@ -16,6 +16,7 @@ pub mod interaction;
 pub mod kernel;
 pub mod params;
 pub mod particles;
+pub mod postprocess;
 pub mod probes;
 pub mod reference;
 pub mod scene;

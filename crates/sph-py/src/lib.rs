@@ -309,9 +309,55 @@ fn version() -> &'static str {
     sph_io::runner::VERSION
 }
 
+/// Wedge-entry reference pressure (sph_core::reference) at z/(V t) on the face:
+/// `model` is "wagner" (linear, flat plate), "outer_quadratic" or "mlm"
+/// (modified Logvinovich). Returns Cp = p / (rho V^2 / 2); NaN outside the
+/// wetted face (z/(V t) not in (-1, pi/2 - 1)).
+#[pyfunction]
+fn wedge_cp(model: &str, beta_deg: f64, z_over_vt: f64) -> PyResult<f64> {
+    use sph_core::reference as r;
+    let xi = r::xi_of(z_over_vt);
+    if !(0.0..1.0).contains(&xi) {
+        return Ok(f64::NAN);
+    }
+    match model {
+        "wagner" => Ok(r::cp_wagner(beta_deg, xi)),
+        "outer_quadratic" => Ok(r::cp_outer_quadratic(beta_deg, xi)),
+        "mlm" => Ok(r::cp_mlm(beta_deg, xi)),
+        other => Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "model: unknown `{other}` (wagner, outer_quadratic, mlm)"
+        ))),
+    }
+}
+
+/// Wedge-entry reference numbers for a deadrise (degrees): kappa, the jet-root
+/// bound kappa^2, the MLM peak (z/(V t), Cp), the force coefficients
+/// F / (rho V^3 t) of linear Wagner and MLM, and (30 deg only) the similarity
+/// solution's peak.
+#[pyfunction]
+fn wedge_reference<'py>(
+    py: Python<'py>,
+    beta_deg: f64,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    use sph_core::reference as r;
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("kappa", r::kappa(beta_deg))?;
+    d.set_item("cp_max_jet_root", r::cp_max_jet_root(beta_deg))?;
+    let (xi, cp) = r::mlm_peak(beta_deg);
+    d.set_item("mlm_peak", (r::z_over_vt(xi), cp))?;
+    d.set_item("force_wagner", r::force_coefficient_wagner(beta_deg))?;
+    d.set_item("force_mlm", r::force_coefficient_mlm(beta_deg))?;
+    if (beta_deg - 30.0).abs() < 1e-9 {
+        d.set_item("similarity_peak", r::SIMILARITY_30DEG_PEAK)?;
+    }
+    Ok(d)
+}
+
 #[pymodule]
 #[pyo3(name = "_core")]
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(wedge_cp, m)?)?;
+    m.add_function(wrap_pyfunction!(wedge_reference, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;

@@ -26,9 +26,19 @@ import h5py
 import numpy as np
 
 from . import _core
-from ._core import CaseError, check, version
+from ._core import CaseError, check, version, wedge_cp, wedge_reference
 
-__all__ = ["run", "check", "version", "Results", "CaseError", "__version__"]
+__all__ = [
+    "run",
+    "check",
+    "version",
+    "Results",
+    "CaseError",
+    "wedge_cp",
+    "wedge_reference",
+    "read_cp",
+    "__version__",
+]
 
 __version__: str = _core.__version__
 
@@ -220,3 +230,8 @@ class Results:
                 return None
             self._summary = json.loads(p.read_text())
         return self._summary
+
+
+def read_cp(out_dir: PathLike) -> np.ndarray:
+    """The rows of ``cp.csv`` of a wedge-entry run: columns t (s), z/(V t), Cp."""
+    return np.loadtxt(Path(out_dir) / "cp.csv", delimiter=",", skiprows=1, ndmin=2)
