@@ -18,7 +18,8 @@ import pytest
 import sph
 
 ROOT = Path(__file__).resolve().parents[2]
-DAM_BREAK = ROOT / "cases" / "dam_break.toml"
+CASES = ROOT / "cases"
+DAM_BREAK = CASES / "dam_break.toml"
 SHORT = {
     "resolution.dx": 0.1,
     "time.end": 0.05,
@@ -216,3 +217,38 @@ def test_interrupt_stops_run_and_gil_is_released(tmp_path):
     assert res.summary["status"] == "interrupted"
     assert res.n_frames >= 1
     assert res.frame(-1)["position"].shape == (res.summary["particles"], 2)
+
+
+def test_wedge_references_match_the_reference_sheet():
+    # shared/reference/wedge.md: kappa^2 = 7.40 and linear Wagner F/(rho V^3 t) = 23.26 at 30 deg;
+    # keel Cp = 2 kappa (linear Wagner), 2 kappa - 1 (MLM).
+    ref = sph.wedge_reference(30.0)
+    assert abs(ref["cp_max_jet_root"] - 7.40) < 0.005
+    assert abs(ref["force_wagner"] - 23.26) < 0.01
+    assert ref["similarity_peak"] == (0.4243, 6.93)
+    k = ref["kappa"]
+    assert abs(sph.wedge_cp("wagner", 30.0, -1.0) - 2 * k) < 1e-9
+    assert abs(sph.wedge_cp("mlm", 30.0, -1.0) - (2 * k - 1)) < 1e-9
+    assert np.isnan(sph.wedge_cp("mlm", 30.0, 0.9))
+    with pytest.raises(ValueError, match="model"):
+        sph.wedge_cp("nope", 30.0, 0.0)
+
+
+def test_short_wedge_run_writes_cp_and_body(tmp_path):
+    # A coarse, short wedge entry from Python: cp.csv in similarity coordinates and
+    # body.csv exist, Cp lies on the face (-1 <= z/(V t)), and /body holds the probes.
+    res = sph.run(
+        CASES / "wedge.toml",
+        tmp_path / "w",
+        overrides={"resolution.dx": 0.01, "sea.width": 0.8, "sea.depth": 0.4, "time.end": 0.003},
+        overwrite=True,
+    )
+    cp = sph.read_cp(tmp_path / "w")
+    assert cp.shape[1] == 3 and len(cp) > 0
+    assert (cp[:, 1] >= -1.0 - 1e-9).all()
+    body = res.body
+    assert body["probe_pressure"].shape[1] == len(body["probe_ds"])
+    import csv
+
+    rows = list(csv.reader(open(tmp_path / "w" / "body.csv")))
+    assert rows[0] == ["t", "x", "y", "vx", "vy", "fx", "fy", "fx_probe", "fy_probe"]

@@ -1,7 +1,7 @@
 """Type stubs for sph._core, the compiled part of the sph package."""
 
 import os
-from typing import Any, List, Mapping, Optional, Sequence, TypedDict, Union
+from typing import Any, List, Mapping, Optional, Sequence, Tuple, TypedDict, Union
 
 __version__: str
 
@@ -74,3 +74,18 @@ def check(case_path: _Path, overrides: _Overrides = None) -> CheckResult:
 
 def version() -> str:
     """The version of the solver."""
+
+def wedge_cp(model: str, beta_deg: float, z_over_vt: float) -> float:
+    """Reference Cp on a wedge face at z/(V t): model "wagner", "outer_quadratic"
+    or "mlm"; NaN off the wetted face."""
+
+class WedgeReference(TypedDict, total=False):
+    kappa: float
+    cp_max_jet_root: float
+    mlm_peak: Tuple[float, float]
+    force_wagner: float
+    force_mlm: float
+    similarity_peak: Tuple[float, float]
+
+def wedge_reference(beta_deg: float) -> WedgeReference:
+    """Reference numbers for a wedge of this deadrise (degrees)."""

@@ -134,3 +134,52 @@ def pressure_field(out_dir, png, frame: int = -1, water_only: bool = True, arrow
     fig.savefig(png, dpi=120)
     plt.close(fig)
     return Path(png)
+
+
+def body_history(out_dir, png) -> Path:
+    """The body's vertical force per metre (pair forces and probe integral) and
+    vertical velocity against time, from body.csv."""
+    plt = _plt()
+    d = np.loadtxt(Path(out_dir) / "body.csv", delimiter=",", skiprows=1, ndmin=2)
+    t, vy, fy, fyp = d[:, 0], d[:, 4], d[:, 6], d[:, 8]
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    a1.plot(t * 1e3, fy / 1e3, label="SPH pair forces")
+    a1.plot(t * 1e3, fyp / 1e3, label="probe pressure integral", alpha=0.8)
+    a1.set_ylabel("vertical force (kN/m)")
+    a1.legend(fontsize=8)
+    a2.plot(t * 1e3, -vy)
+    a2.set_ylabel("downward velocity (m/s)")
+    a2.set_xlabel("t (ms)")
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    return Path(png)
+
+
+def front_history(out_dir, png, width: float = 1.0) -> Path:
+    """Dam-break surge front x/a against t sqrt(2 g / a) (a = column width), with
+    the Koshizuka & Oka (1996) and Martin & Moyce (1952) data."""
+    plt = _plt()
+    res = Results(out_dir)
+    g = 9.81
+    T, Z = [], []
+    for i in range(res.n_frames):
+        f = res.frame(i)
+        x = f["position"][f["kind"] == 0, 0]
+        T.append(res.times[i] * np.sqrt(2 * g / width))
+        Z.append((x.max() + 0.5 * res.attrs["dx"]) / width)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(T, Z, "k-", label="SPH")
+    ax.plot([0.381, 0.769, 1.153, 1.537, 1.935, 2.323, 2.719, 3.096],
+            [1.111, 1.252, 1.505, 1.892, 2.241, 2.615, 3.003, 3.624], "s", label="Koshizuka & Oka, experiment")
+    ax.plot([0.416, 0.778, 1.226, 1.536, 2.043, 2.278, 2.604, 2.943],
+            [1.091, 1.351, 1.771, 2.100, 2.707, 3.004, 3.481, 3.997], "^", label="Koshizuka & Oka, MPS")
+    ax.plot([0.832, 1.219, 1.997, 2.547, 3.345], [1.217, 1.474, 2.292, 2.995, 4.134], "o",
+            label="Martin & Moyce, experiment")
+    ax.set_xlabel("T = t sqrt(2 g / a)")
+    ax.set_ylabel("Z = x / a")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    return Path(png)

@@ -1,0 +1,56 @@
+"""Wedge-entry convergence and noise study (a long validation run, not in CI).
+
+    python scripts/wedge_convergence.py [out_root]
+
+Runs cases/wedge.toml at three resolutions, and once without density diffusion,
+and prints for each: particles, wall time, the time-averaged peak Cp and its
+position (t in [0.3 T, T], bins of 0.1 in z/(V t)) against the similarity
+solution (6.93 at 0.4243), the force coefficient F/(rho V^3 t) (pair forces and
+probes), and the Cp noise (std / mean at z/(V t) in [-0.6, -0.4]).
+Writes out_root/convergence.csv.
+"""
+import csv
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import sph
+
+root = Path(sys.argv[1] if len(sys.argv) > 1 else "out/wedge_convergence")
+runs = [
+    ("dx=0.005", {"resolution.dx": 0.005}),
+    ("dx=0.0035", {"resolution.dx": 0.0035}),
+    ("dx=0.0025", {"resolution.dx": 0.0025}),
+    ("dx=0.0025, no diffusion", {"resolution.dx": 0.0025, "physics.density_diffusion": "none"}),
+]
+rows = []
+for name, ov in runs:
+    out = root / name.replace("=", "").replace(", ", "_").replace(" ", "_")
+    res = sph.run("cases/wedge.toml", out, overrides=ov, overwrite=True)
+    s = res.summary
+    d = sph.read_cp(out)
+    T = d[:, 0].max()
+    sel = d[:, 0] >= 0.3 * T
+    edges = np.arange(-1.0, 0.7 + 1e-9, 0.1)
+    prof = [(0.5 * (a + b), d[sel & (d[:, 1] >= a) & (d[:, 1] < b), 2].mean()) for a, b in zip(edges[:-1], edges[1:])]
+    zp, cpp = max(prof, key=lambda p: p[1])
+    b = np.loadtxt(out / "body.csv", delimiter=",", skiprows=1)
+    t, fy, fyp = b[:, 0], b[:, 6], b[:, 8]
+    w = t >= 0.3 * T
+    q = 1000.0 * 5.0**3
+    k = (fy[w] * t[w]).sum() / (t[w] ** 2).sum() / q
+    kp = (fyp[w] * t[w]).sum() / (t[w] ** 2).sum() / q
+    band = sel & (d[:, 1] >= -0.6) & (d[:, 1] < -0.4)
+    noise = d[band, 2].std() / d[band, 2].mean()
+    row = dict(run=name, particles=s["particles"], wall_s=round(s["wall_seconds"], 1), peak_cp=round(cpp, 3),
+               peak_z=round(zp, 3), peak_error_pct=round(100 * (cpp / 6.93 - 1), 1), force_pair=round(k, 2),
+               force_probe=round(kp, 2), noise_pct=round(100 * noise, 1))
+    print(row, flush=True)
+    rows.append(row)
+root.mkdir(parents=True, exist_ok=True)
+with open(root / "convergence.csv", "w", newline="") as f:
+    wr = csv.DictWriter(f, fieldnames=list(rows[0]))
+    wr.writeheader()
+    wr.writerows(rows)
+print(root / "convergence.csv")
