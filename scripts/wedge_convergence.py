@@ -43,9 +43,10 @@ for name, ov in runs:
     kp = (fyp[w] * t[w]).sum() / (t[w] ** 2).sum() / q
     band = sel & (d[:, 1] >= -0.6) & (d[:, 1] < -0.4)
     noise = d[band, 2].std() / d[band, 2].mean()
-    row = dict(run=name, particles=s["particles"], wall_s=round(s["wall_seconds"], 1), peak_cp=round(cpp, 3),
-               peak_z=round(zp, 3), peak_error_pct=round(100 * (cpp / 6.93 - 1), 1), force_pair=round(k, 2),
-               force_probe=round(kp, 2), noise_pct=round(100 * noise, 1))
+    row = dict(run=name, particles=s["particles"], wall_s=round(float(s["wall_seconds"]), 1),
+               peak_cp=round(float(cpp), 3), peak_z=round(float(zp), 3),
+               peak_error_pct=round(float(100 * (cpp / 6.93 - 1)), 1), force_pair=round(float(k), 2),
+               force_probe=round(float(kp), 2), noise_pct=round(float(100 * noise), 1))
     print(row, flush=True)
     rows.append(row)
 root.mkdir(parents=True, exist_ok=True)

@@ -147,7 +147,8 @@ impl H5Writer {
 }
 
 /// The /body group: probe geometry (relative to the keel) once, then one row per
-/// frame of time, keel position and probe pressures.
+/// probe sample (every `output.probe_interval`) of time, keel position, force
+/// and probe pressures.
 ///
 /// ```text
 /// /body        attrs: n_probes
