@@ -236,3 +236,47 @@ fn wall_models_and_diffusion_variants_hold_a_still_column() {
         );
     }
 }
+
+/// Damping zones leave still water still (issue 4): the hydrostatic tank with
+/// zones along both sides and the bottom, 2 s at dx = H/10, ends with the
+/// bottom-row pressure (mean over the last 0.5 s) within 1 % of rho g H of the
+/// same run without zones, and no faster flow.
+#[test]
+fn damping_zones_keep_still_water_still() {
+    let run = |zones: Option<&str>| {
+        let mut set = vec!["resolution.dx=0.05", "time.end=2.0"];
+        if let Some(z) = zones {
+            set.push(z);
+        }
+        let case = common::load("hydrostatic.toml", &set);
+        let rho0 = case.fluid.rho0;
+        let mut sim = Simulation::new(&case).unwrap();
+        let (mut pb, mut n, mut vmax) = (0.0, 0, 0.0f64);
+        while sim.time < 2.0 {
+            sim.step().unwrap();
+            if sim.time > 1.5 {
+                let f = sim.frame();
+                for i in 0..f.pos.len() {
+                    if f.kind[i] == Kind::Fluid as u8 {
+                        vmax = vmax.max(f.vel[i].norm());
+                        if f.pos[i].y < 0.05 {
+                            pb += f.p[i] + rho0 * 9.81 * f.pos[i].y;
+                            n += 1;
+                        }
+                    }
+                }
+            }
+        }
+        (pb / n as f64 / (rho0 * 9.81 * 0.5), vmax)
+    };
+    let (p_plain, v_plain) = run(None);
+    let (p_zones, v_zones) = run(Some(
+        r#"damping=[{side="left", width=0.15}, {side="right", width=0.15}, {side="bottom", width=0.15}]"#,
+    ));
+    println!("bottom pressure / rho g H: {p_plain:.4} without zones, {p_zones:.4} with; max speed {v_plain:.2e} vs {v_zones:.2e} m/s");
+    assert!(
+        (p_zones - 1.0).abs() < 0.01,
+        "zones moved the bottom pressure"
+    );
+    assert!(v_zones <= v_plain * 1.01 + 1e-6, "zones drove a flow");
+}
