@@ -30,6 +30,9 @@ pub struct Case {
     /// A vertical symmetry plane: model half the scene at half the cost.
     #[serde(default)]
     pub symmetry: Symmetry,
+    /// An initial acoustic pulse in the water (for absorbing-boundary tests).
+    #[serde(default)]
+    pub pulse: Option<Pulse>,
     pub resolution: Resolution,
     #[serde(default)]
     pub physics: Physics,
@@ -281,6 +284,10 @@ pub struct Output {
     /// cp.csv); default end / 100.
     #[serde(default)]
     pub probe_interval: Option<f64>,
+    /// Fixed points (m) where the pressure is sampled every series row, into
+    /// DIR/probes.csv.
+    #[serde(default)]
+    pub probes: Vec<[f64; 2]>,
 }
 
 /// A vertical symmetry plane x = x0. Only the side x >= x0 is modelled; the
@@ -294,6 +301,38 @@ pub struct Symmetry {
     /// The plane's x (m); default: the keel of the body.
     #[serde(default)]
     pub x: Option<f64>,
+}
+
+/// Pulse shapes.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum PulseShape {
+    /// p' = A exp(-(((x - x0) . n) / w)^2), with u' = p' / (rho0 c0) n: a plane
+    /// wave travelling along n only.
+    Plane,
+    /// p' = A exp(-(|x - x0| / w)^2), at rest: a cylindrical wave spreading out.
+    Cylinder,
+}
+
+/// A Gaussian pressure pulse added to the initial water (linear acoustics:
+/// rho' = p'/c0^2).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Pulse {
+    pub shape: PulseShape,
+    /// Centre (m).
+    pub center: [f64; 2],
+    /// Direction of travel, for a plane pulse (normalised internally).
+    #[serde(default = "default_direction")]
+    pub direction: [f64; 2],
+    /// Peak pressure (Pa).
+    pub amplitude: f64,
+    /// Gaussian half-width w (m).
+    pub width: f64,
+}
+
+fn default_direction() -> [f64; 2] {
+    [1.0, 0.0]
 }
 
 /// A damping zone along one side of the tank (see `damping.rs`).
@@ -760,9 +799,23 @@ impl Case {
                 ));
             }
         }
+        if let Some(p) = &self.pulse {
+            finite("pulse.center", &p.center)?;
+            finite("pulse.amplitude", &[p.amplitude])?;
+            positive("pulse.width", p.width)?;
+            let n = (p.direction[0].powi(2) + p.direction[1].powi(2)).sqrt();
+            if !(n.is_finite() && n > 0.0) {
+                return Err(CaseError::new(
+                    "pulse.direction",
+                    "must be a non-zero vector",
+                ));
+            }
+        }
+        for (i, q) in self.output.probes.iter().enumerate() {
+            finite(&format!("output.probes[{i}]"), q)?;
+        }
         if let Some(b) = &self.body {
             check_body(b)?;
-
             let [kx, ky] = b.keel.unwrap_or([0.5 * tank.width, 0.0]);
             finite("body.keel", &[kx, ky])?;
             let half = b.half_breadth + b.layers.unwrap_or(3) as f64 * dx;

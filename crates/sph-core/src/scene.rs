@@ -24,10 +24,17 @@ pub fn build_particles(case: &Case) -> Particles {
         let cell_area = (w.x[1] - w.x[0]) / nx * (w.y[1] - w.y[0]) / ny;
         let vel = Vec2::new(w.velocity[0], w.velocity[1]);
         for y in lattice(w.y[0], w.y[1], dx) {
-            // Hydrostatic pressure below the block's top, and the Tait density for it.
-            let rho = eos.density(eos.rho0 * g_down * (w.y[1] - y));
+            // Hydrostatic pressure below the block's top (plus any pulse), and the
+            // Tait density for it.
+            let p_h = eos.rho0 * g_down * (w.y[1] - y);
             for x in lattice(w.x[0], w.x[1], dx) {
-                parts.push(Kind::Fluid, Vec2::new(x, y), vel, rho, rho * cell_area);
+                let at = Vec2::new(x, y);
+                let (dp, du) = case
+                    .pulse
+                    .as_ref()
+                    .map_or((0.0, Vec2::zeros()), |p| pulse(p, &at, &eos));
+                let rho = eos.density(p_h + dp);
+                parts.push(Kind::Fluid, at, vel + du, rho, rho * cell_area);
             }
         }
     }
@@ -115,3 +122,22 @@ fn retain(p: Particles, keep: &[bool]) -> Particles {
 /// Bytes held per particle by the solver (state, derivatives, cell list and
 /// scratch buffers), for memory estimates.
 pub const BYTES_PER_PARTICLE: usize = 8 * (2 * 4 + 3 + 1 + 2 + 2) + 1 + 4 * 3 + 8 * 2;
+
+/// Pressure and velocity perturbation of an initial Gaussian pulse at a point.
+fn pulse(p: &crate::config::Pulse, at: &Vec2, eos: &crate::eos::Tait) -> (f64, Vec2) {
+    use crate::config::PulseShape;
+    let c = Vec2::new(p.center[0], p.center[1]);
+    match p.shape {
+        PulseShape::Plane => {
+            let n = Vec2::new(p.direction[0], p.direction[1]).normalize();
+            let s = (at - c).dot(&n) / p.width;
+            let dp = p.amplitude * (-s * s).exp();
+            // A simple wave travelling along n: u' = p' / (rho0 c0).
+            (dp, n * (dp / (eos.rho0 * eos.c0)))
+        }
+        PulseShape::Cylinder => {
+            let s = (at - c).norm() / p.width;
+            (p.amplitude * (-s * s).exp(), Vec2::zeros())
+        }
+    }
+}

@@ -164,6 +164,8 @@ fn run_in_pool(
         }
         None => None,
     };
+    let mut points =
+        PointProbes::create(&opts.out, &case.output.probes).map_err(|e| werr(&opts.out, e))?;
     let mut index: Vec<XdmfFrame> = Vec::new();
     let write_frame =
         |sim: &Simulation, w: &mut H5Writer, index: &mut Vec<XdmfFrame>| -> Result<(), RunError> {
@@ -189,6 +191,9 @@ fn run_in_pool(
     let interval = case.frame_interval();
     let every = case.series_every() as u64;
     let mut rows = vec![row(&sim)];
+    if let Some(p) = &mut points {
+        p.sample(&sim).map_err(|e| werr(&opts.out, e))?;
+    }
     write_frame(&sim, &mut w, &mut index)?;
     if let Some(b) = &mut body_out {
         b.series(&sim).map_err(|e| werr(&opts.out, e))?;
@@ -222,6 +227,9 @@ fn run_in_pool(
             rows.push(row(&sim));
             if let Some(b) = &mut body_out {
                 b.series(&sim).map_err(|e| werr(&opts.out, e))?;
+            }
+            if let Some(p) = &mut points {
+                p.sample(&sim).map_err(|e| werr(&opts.out, e))?;
             }
         }
         if sim.time >= t_probe * (1.0 - 1e-12) {
@@ -259,6 +267,9 @@ fn run_in_pool(
     w.append_series(&rows).map_err(|e| werr(&h5_path, e))?;
     w.flush().map_err(|e| werr(&h5_path, e))?;
     drop(body_out);
+    if let Some(p) = &mut points {
+        p.flush().map_err(|e| werr(&opts.out, e))?;
+    }
     let loop_secs = loop_start.elapsed().as_secs_f64();
     let summary = Summary {
         status: status.to_string(),
@@ -379,5 +390,44 @@ impl BodyOutput {
             f.flush().map_err(|e| e.to_string())?;
         }
         self.csv.flush().map_err(|e| e.to_string())
+    }
+}
+
+/// DIR/probes.csv: the pressure at fixed points (`output.probes`), one row per
+/// series row: t, p0, p1, ... (Pa; 0 where the kernel support holds too little
+/// fluid, see `sph_core::probes`).
+struct PointProbes {
+    points: Vec<sph_core::Vec2>,
+    csv: std::io::BufWriter<std::fs::File>,
+}
+
+impl PointProbes {
+    fn create(dir: &Path, points: &[[f64; 2]]) -> std::io::Result<Option<Self>> {
+        use std::io::Write;
+        if points.is_empty() {
+            return Ok(None);
+        }
+        let mut csv = std::io::BufWriter::new(std::fs::File::create(dir.join("probes.csv"))?);
+        let names: Vec<String> = (0..points.len()).map(|i| format!("p{i}")).collect();
+        writeln!(csv, "t,{}", names.join(","))?;
+        Ok(Some(PointProbes {
+            points: points
+                .iter()
+                .map(|p| sph_core::Vec2::new(p[0], p[1]))
+                .collect(),
+            csv,
+        }))
+    }
+
+    fn sample(&mut self, sim: &Simulation) -> std::io::Result<()> {
+        use std::io::Write;
+        let s = sph_core::probes::sample_pressure(sim, &self.points);
+        let vals: Vec<String> = s.iter().map(|x| format!("{:.9e}", x.pressure)).collect();
+        writeln!(self.csv, "{:.9e},{}", sim.time, vals.join(","))
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        use std::io::Write;
+        self.csv.flush()
     }
 }
