@@ -252,3 +252,57 @@ def test_short_wedge_run_writes_cp_and_body(tmp_path):
 
     rows = list(csv.reader(open(tmp_path / "w" / "body.csv")))
     assert rows[0] == ["t", "x", "y", "vx", "vy", "fx", "fy", "fx_probe", "fy_probe"]
+
+
+def test_linear_interpolation_is_exact_away_from_boundaries():
+    dx = 0.02
+    xs = (np.arange(40) + 0.5) * dx
+    xx, yy = np.meshgrid(xs, xs)
+    pos = np.column_stack([xx.ravel(), yy.ravel()])
+    field = 2.0 + 3.0 * pos[:, 0] - 4.0 * pos[:, 1]
+    vol = np.full(len(pos), dx * dx)
+    pts = np.array([[0.3, 0.41], [0.5, 0.5], [0.613, 0.277]])
+    exact = 2.0 + 3.0 * pts[:, 0] - 4.0 * pts[:, 1]
+    v, fill = sph._core.interpolate(pos, vol, field, pts, 1.3 * dx, "wendland", "linear")
+    assert np.allclose(v, exact, atol=1e-9)
+    assert np.allclose(fill, 1.0, atol=0.05)
+    # Shepard is zeroth order: close, not exact, for a linear field.
+    s, _ = sph._core.interpolate(pos, vol, field, pts, 1.3 * dx, "wendland", "shepard")
+    assert np.allclose(s, exact, atol=1e-2)
+    with pytest.raises(ValueError, match="method"):
+        sph._core.interpolate(pos, vol, field, pts, 1.3 * dx, "wendland", "cubic")
+
+
+def test_hydrostatic_pressure_interpolates_within_one_percent(tmp_path):
+    # The first frame of the hydrostatic tank holds p = rho g (H - y): interpolated on
+    # a grid inside the water (away from walls and surface) within 1 % of rho g H.
+    res = sph.run(CASES / "hydrostatic.toml", tmp_path / "hs",
+                  overrides={"resolution.dx": 0.025, "time.end": 0.01}, overwrite=True)
+    x = np.linspace(0.2, 0.8, 7)
+    y = np.linspace(0.1, 0.4, 7)
+    p = res.grid("pressure", x, y, frame=0)
+    ref = 1000 * 9.81 * (0.5 - y)[:, None]
+    assert np.abs(p - ref).max() < 0.01 * 1000 * 9.81 * 0.5
+    fs = res.free_surface(frame=0)
+    f = res.frame(0)
+    top = (f["kind"] == 0) & (f["position"][:, 1] > 0.48)
+    deep = (f["kind"] == 0) & (f["position"][:, 1] < 0.4) & (np.abs(f["position"][:, 0] - 0.5) < 0.3)
+    assert fs[top].all() and not fs[deep].any()
+
+
+def test_cp_from_results_matches_cp_csv(tmp_path):
+    res = sph.run(CASES / "wedge.toml", tmp_path / "w",
+                  overrides={"resolution.dx": 0.01, "sea.width": 0.8, "sea.depth": 0.4, "time.end": 0.004},
+                  overwrite=True)
+    mine = res.cp()
+    csv = sph.read_cp(tmp_path / "w")
+    assert mine.shape == csv.shape and len(csv) > 0
+    assert np.allclose(mine, csv, rtol=1e-5, atol=1e-6)
+    # The probe force integrated from /body equals body.csv's at the same instants
+    # (the symmetric half model reports twice the half's vertical force).
+    fp = res.probe_forces()
+    body = np.loadtxt(tmp_path / "w" / "body.csv", delimiter=",", skiprows=1)
+    last_t = res.body["time"][-1]
+    row = body[np.argmin(np.abs(body[:, 0] - last_t))]
+    assert abs(row[0] - last_t) < 1e-12
+    assert abs(2 * fp[-1, 1] - row[8]) < 1e-6 * max(1.0, abs(row[8]))

@@ -95,3 +95,191 @@ mod tests {
         assert!((k - 2.0).abs() < 1e-12 && (r2 - 1.0).abs() < 1e-12);
     }
 }
+
+use crate::cells::CellList;
+use crate::kernel::Kernel;
+use crate::particles::Vec2;
+use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+
+/// How [`interpolate`] reconstructs a field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interp {
+    /// Zeroth order: sum f_j W V_j / sum W V_j.
+    Shepard,
+    /// First order (moving least squares with the kernel as weight): exact for
+    /// linear fields wherever the neighbours span the plane; falls back to
+    /// Shepard where they do not.
+    Linear,
+}
+
+/// Kernel interpolation of a particle field at points. Returns, per point, the
+/// value and the kernel-support filling sum W V_j (1 inside the fluid; a point
+/// with none, or outside the particles' grid, gets value NaN and filling 0).
+pub fn interpolate(
+    kernel: &Kernel,
+    pos: &[Vec2],
+    vol: &[f64],
+    values: &[f64],
+    points: &[Vec2],
+    method: Interp,
+) -> Vec<(f64, f64)> {
+    let mut cells = CellList::default();
+    let mut order = Vec::new();
+    cells.build(pos, kernel.support(), &mut order);
+    let sorted: Vec<Vec2> = order.iter().map(|&o| pos[o as usize]).collect();
+    let s2 = kernel.support().powi(2);
+    points
+        .par_iter()
+        .map(|x| {
+            if !cells.contains(x) {
+                return (f64::NAN, 0.0);
+            }
+            let (mut num, mut den) = (0.0, 0.0);
+            let mut a = Matrix3::<f64>::zeros();
+            let mut b = Vector3::<f64>::zeros();
+            cells.for_each_neighbour(&sorted, x, s2, None, |j, r, r2, _| {
+                let o = order[j] as usize;
+                let wv = kernel.w(r2.sqrt()) * vol[o];
+                num += values[o] * wv;
+                den += wv;
+                if method == Interp::Linear {
+                    // Basis [1, x_j - x, y_j - y]; r = x - x_j.
+                    let p = Vector3::new(1.0, -r.x, -r.y);
+                    a += p * p.transpose() * wv;
+                    b += p * (values[o] * wv);
+                }
+            });
+            if den <= 0.0 {
+                return (f64::NAN, 0.0);
+            }
+            let shepard = num / den;
+            let value = match method {
+                Interp::Shepard => shepard,
+                Interp::Linear => {
+                    // A well-conditioned system needs neighbours around the point.
+                    let scale = a[(0, 0)] * a[(0, 0)] * kernel.h.powi(4);
+                    if a.determinant().abs() > 1e-6 * scale {
+                        a.lu().solve(&b).map_or(shepard, |c| c[0])
+                    } else {
+                        shepard
+                    }
+                }
+            };
+            (value, den)
+        })
+        .collect()
+}
+
+/// Free-surface particles by the divergence of position (Lee et al. 2008;
+/// Marrone et al. 2010): div r = - sum_j V_j r_ij . grad_i W_ij is 2 inside a
+/// 2D fluid and drops near a free surface; a particle with div r below
+/// `threshold` (1.5 is usual) is on the surface.
+pub fn free_surface(kernel: &Kernel, pos: &[Vec2], vol: &[f64], threshold: f64) -> Vec<bool> {
+    let mut cells = CellList::default();
+    let mut order = Vec::new();
+    cells.build(pos, kernel.support(), &mut order);
+    let sorted: Vec<Vec2> = order.iter().map(|&o| pos[o as usize]).collect();
+    let s2 = kernel.support().powi(2);
+    let mut out = vec![false; pos.len()];
+    let flags: Vec<(usize, bool)> = (0..sorted.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut div = 0.0;
+            cells.for_each_neighbour(&sorted, &sorted[i], s2, None, |j, r, r2, _| {
+                if j != i {
+                    div -= vol[order[j] as usize] * kernel.f(r2.sqrt()) * r.norm_squared();
+                }
+            });
+            (order[i] as usize, div < threshold)
+        })
+        .collect();
+    for (k, f) in flags {
+        out[k] = f;
+    }
+    out
+}
+
+/// Cp samples (t, z/(V t), Cp) of one probe sample of a constant-speed wedge
+/// entry: the valid probes on the inclined faces (faces 0 and 1), with z the
+/// surface point's height above the undisturbed free surface `y_free`, t the
+/// time since first contact `t_contact`, and Cp = p / (rho0 V^2 / 2). The same
+/// rows as DIR/cp.csv.
+#[allow(clippy::too_many_arguments)]
+pub fn cp_rows(
+    time: f64,
+    keel_y: f64,
+    surface_y: &[f64],
+    face: &[u32],
+    pressure: &[f64],
+    valid: &[bool],
+    y_free: f64,
+    speed: f64,
+    t_contact: f64,
+    rho0: f64,
+) -> Vec<[f64; 3]> {
+    let t = time - t_contact;
+    if t <= 0.0 {
+        return Vec::new();
+    }
+    let q = 0.5 * rho0 * speed * speed;
+    (0..surface_y.len())
+        .filter(|&k| face[k] < 2 && valid[k])
+        .map(|k| {
+            [
+                time,
+                (keel_y + surface_y[k] - y_free) / (speed * t),
+                pressure[k] / q,
+            ]
+        })
+        .collect()
+}
+
+/// The force of the probe pressures on a body, F = - sum_k p_k n_k ds_k (N/m);
+/// invalid (dry) samples count as zero.
+pub fn probe_force(normals: &[Vec2], ds: &[f64], pressure: &[f64], valid: &[bool]) -> Vec2 {
+    (0..normals.len())
+        .filter(|&k| valid[k])
+        .fold(Vec2::zeros(), |f, k| f - normals[k] * (pressure[k] * ds[k]))
+}
+
+#[cfg(test)]
+mod interp_tests {
+    use super::*;
+    use crate::kernel::KernelKind;
+
+    #[test]
+    fn linear_interpolation_is_exact_for_a_linear_field() {
+        let dx = 0.1;
+        let k = Kernel::new(KernelKind::Wendland, 1.3 * dx);
+        let pos: Vec<Vec2> = (0..20)
+            .flat_map(|i| {
+                (0..20).map(move |j| Vec2::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx))
+            })
+            .collect();
+        let f = |p: &Vec2| 3.0 + 2.0 * p.x - 5.0 * p.y;
+        let vals: Vec<f64> = pos.iter().map(f).collect();
+        let vol = vec![dx * dx; pos.len()];
+        let pts = [
+            Vec2::new(0.73, 1.11),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(0.512, 0.9),
+        ];
+        for (x, (v, s)) in pts
+            .iter()
+            .zip(interpolate(&k, &pos, &vol, &vals, &pts, Interp::Linear))
+        {
+            assert!((v - f(x)).abs() < 1e-9, "{v} vs {}", f(x));
+            assert!((s - 1.0).abs() < 0.05);
+        }
+        // A lattice interior is a fluid bulk; its edge a free surface.
+        let fs = free_surface(&k, &pos, &vol, 1.5);
+        let inner = pos
+            .iter()
+            .zip(&fs)
+            .filter(|(p, _)| p.x > 0.5 && p.x < 1.5 && p.y > 0.5 && p.y < 1.5);
+        assert!(inner.clone().all(|(_, f)| !f));
+        let edge = pos.iter().zip(&fs).filter(|(p, _)| p.x < 0.1);
+        assert!(edge.clone().all(|(_, f)| *f));
+    }
+}

@@ -335,6 +335,7 @@ impl Simulation {
             rho: vec![0.0; n],
             p: vec![0.0; n],
             kind: vec![0; n],
+            mass: vec![0.0; n],
             id: (0..n as u32).collect(),
         };
         for i in 0..n {
@@ -344,6 +345,7 @@ impl Simulation {
             f.rho[k] = pt.rho[i];
             f.p[k] = self.pressure[i];
             f.kind[k] = pt.kind[i] as u8;
+            f.mass[k] = pt.mass[i];
         }
         f
     }
@@ -391,5 +393,6 @@ pub struct Frame {
     pub rho: Vec<f64>,
     pub p: Vec<f64>,
     pub kind: Vec<u8>,
+    pub mass: Vec<f64>,
     pub id: Vec<u32>,
 }

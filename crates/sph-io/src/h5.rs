@@ -3,7 +3,7 @@
 //! ```text
 //! /                     attrs: program, version, case (resolved TOML), dx, h, c0
 //! /frames/NNNNNN        attrs: time, step
-//!     position (n, 2)  velocity (n, 2)  density (n)  pressure (n)  kind (n, u8)  id (n, u32)
+//!     position (n, 2)  velocity (n, 2)  density (n)  pressure (n)  kind (n, u8)  mass (n)  id (n, u32)
 //! /series               time, step, dt, kinetic_energy, max_density_error (one row each)
 //! ```
 //! Particle arrays are ordered by id. The file is flushed after every frame so that
@@ -136,6 +136,7 @@ impl H5Writer {
             .create("density")?;
         g.new_dataset_builder().with_data(&f.p).create("pressure")?;
         g.new_dataset_builder().with_data(&f.kind).create("kind")?;
+        g.new_dataset_builder().with_data(&f.mass).create("mass")?;
         g.new_dataset_builder().with_data(&f.id).create("id")?;
         self.n_frames += 1;
         self.file.flush()

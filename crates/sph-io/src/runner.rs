@@ -369,23 +369,24 @@ impl BodyOutput {
             .append(sim.time, b.keel, sim.body_force, &samples)
             .map_err(|e| e.to_string())?;
         if let Some((f, sc)) = &mut self.cp {
-            let t = sim.time - sc.t_contact;
-            if t > 0.0 {
-                let q = 0.5 * sc.rho0 * sc.speed * sc.speed;
-                for (p, s) in b.probes.iter().zip(&samples) {
-                    // The inclined faces only (faces 0 and 1), where similarity holds.
-                    if p.face < 2 && s.valid {
-                        let z = b.keel.y + p.surface.y - sc.y_free;
-                        writeln!(
-                            f,
-                            "{:.9e},{:.6e},{:.6e}",
-                            sim.time,
-                            z / (sc.speed * t),
-                            s.pressure / q
-                        )
-                        .map_err(|e| e.to_string())?;
-                    }
-                }
+            let surface_y: Vec<f64> = b.probes.iter().map(|p| p.surface.y).collect();
+            let face: Vec<u32> = b.probes.iter().map(|p| p.face as u32).collect();
+            let pressure: Vec<f64> = samples.iter().map(|s| s.pressure).collect();
+            let valid: Vec<bool> = samples.iter().map(|s| s.valid).collect();
+            let rows = sph_core::postprocess::cp_rows(
+                sim.time,
+                b.keel.y,
+                &surface_y,
+                &face,
+                &pressure,
+                &valid,
+                sc.y_free,
+                sc.speed,
+                sc.t_contact,
+                sc.rho0,
+            );
+            for r in rows {
+                writeln!(f, "{:.9e},{:.6e},{:.6e}", r[0], r[1], r[2]).map_err(|e| e.to_string())?;
             }
             f.flush().map_err(|e| e.to_string())?;
         }

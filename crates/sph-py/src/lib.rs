@@ -353,9 +353,179 @@ fn wedge_reference<'py>(
     Ok(d)
 }
 
+/// A float vector handed back to Python.
+type Array1<'py> = Bound<'py, numpy::PyArray1<f64>>;
+
+fn vec2s(a: &numpy::PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<sph_core::Vec2>> {
+    let v = a.as_array();
+    if v.ncols() != 2 {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "{name}: expected an (n, 2) array, got {:?}",
+            v.shape()
+        )));
+    }
+    Ok(v.rows()
+        .into_iter()
+        .map(|r| sph_core::Vec2::new(r[0], r[1]))
+        .collect())
+}
+
+fn kernel_of(kind: &str, h: f64) -> PyResult<sph_core::kernel::Kernel> {
+    use sph_core::kernel::{Kernel, KernelKind};
+    let k = match kind {
+        "wendland" => KernelKind::Wendland,
+        "cubic_spline" => KernelKind::CubicSpline,
+        other => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "kernel: unknown `{other}` (wendland, cubic_spline)"
+            )))
+        }
+    };
+    if !(h.is_finite() && h > 0.0) {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "h: must be positive, got {h}"
+        )));
+    }
+    Ok(Kernel::new(k, h))
+}
+
+fn same_len(n: usize, pairs: &[(&str, usize)]) -> PyResult<()> {
+    for (name, m) in pairs {
+        if *m != n {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "{name}: has {m} entries, expected {n}"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Kernel interpolation of a particle field at points (sph_core::postprocess):
+/// method "shepard" (zeroth order) or "linear" (first order, exact for linear
+/// fields). Returns (values, filling): filling is sum W V, 1 inside the fluid;
+/// points with no particle in reach get NaN.
+#[pyfunction]
+#[pyo3(signature = (position, volume, values, points, h, kernel="wendland", method="shepard"))]
+#[allow(clippy::too_many_arguments)]
+fn interpolate<'py>(
+    py: Python<'py>,
+    position: numpy::PyReadonlyArray2<'py, f64>,
+    volume: numpy::PyReadonlyArray1<'py, f64>,
+    values: numpy::PyReadonlyArray1<'py, f64>,
+    points: numpy::PyReadonlyArray2<'py, f64>,
+    h: f64,
+    kernel: &str,
+    method: &str,
+) -> PyResult<(Array1<'py>, Array1<'py>)> {
+    use sph_core::postprocess::Interp;
+    let pos = vec2s(&position, "position")?;
+    let pts = vec2s(&points, "points")?;
+    let vol = volume.as_array().to_vec();
+    let val = values.as_array().to_vec();
+    same_len(pos.len(), &[("volume", vol.len()), ("values", val.len())])?;
+    let m = match method {
+        "shepard" => Interp::Shepard,
+        "linear" => Interp::Linear,
+        other => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "method: unknown `{other}` (shepard, linear)"
+            )))
+        }
+    };
+    let k = kernel_of(kernel, h)?;
+    let out = py.detach(|| sph_core::postprocess::interpolate(&k, &pos, &vol, &val, &pts, m));
+    let (v, s): (Vec<f64>, Vec<f64>) = out.into_iter().unzip();
+    Ok((
+        numpy::PyArray1::from_vec(py, v),
+        numpy::PyArray1::from_vec(py, s),
+    ))
+}
+
+/// Free-surface particles by the divergence of position (div r < threshold;
+/// 2 in the bulk of a 2D fluid). Returns a boolean array.
+#[pyfunction]
+#[pyo3(signature = (position, volume, h, kernel="wendland", threshold=1.5))]
+fn free_surface<'py>(
+    py: Python<'py>,
+    position: numpy::PyReadonlyArray2<'py, f64>,
+    volume: numpy::PyReadonlyArray1<'py, f64>,
+    h: f64,
+    kernel: &str,
+    threshold: f64,
+) -> PyResult<Bound<'py, numpy::PyArray1<bool>>> {
+    let pos = vec2s(&position, "position")?;
+    let vol = volume.as_array().to_vec();
+    same_len(pos.len(), &[("volume", vol.len())])?;
+    let k = kernel_of(kernel, h)?;
+    let out = py.detach(|| sph_core::postprocess::free_surface(&k, &pos, &vol, threshold));
+    Ok(numpy::PyArray1::from_vec(py, out))
+}
+
+/// Cp samples (t, z/(V t), Cp) of one probe sample of a constant-speed wedge
+/// entry, exactly as the solver writes them to cp.csv.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn wedge_cp_rows<'py>(
+    py: Python<'py>,
+    time: f64,
+    keel_y: f64,
+    surface_y: numpy::PyReadonlyArray1<'py, f64>,
+    face: numpy::PyReadonlyArray1<'py, u32>,
+    pressure: numpy::PyReadonlyArray1<'py, f64>,
+    valid: numpy::PyReadonlyArray1<'py, u8>,
+    y_free: f64,
+    speed: f64,
+    t_contact: f64,
+    rho0: f64,
+) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    let sy = surface_y.as_array().to_vec();
+    let fc = face.as_array().to_vec();
+    let p = pressure.as_array().to_vec();
+    let ok: Vec<bool> = valid.as_array().iter().map(|&v| v != 0).collect();
+    same_len(
+        sy.len(),
+        &[
+            ("face", fc.len()),
+            ("pressure", p.len()),
+            ("valid", ok.len()),
+        ],
+    )?;
+    let rows = sph_core::postprocess::cp_rows(
+        time, keel_y, &sy, &fc, &p, &ok, y_free, speed, t_contact, rho0,
+    );
+    let n = rows.len();
+    let flat: Vec<f64> = rows.into_iter().flatten().collect();
+    use numpy::PyArrayMethods;
+    numpy::PyArray1::from_vec(py, flat).reshape([n, 3])
+}
+
+/// Force of probe pressures on a body, F = - sum p n ds over valid probes (N/m).
+#[pyfunction]
+fn probe_force<'py>(
+    normal: numpy::PyReadonlyArray2<'py, f64>,
+    ds: numpy::PyReadonlyArray1<'py, f64>,
+    pressure: numpy::PyReadonlyArray1<'py, f64>,
+    valid: numpy::PyReadonlyArray1<'py, u8>,
+) -> PyResult<(f64, f64)> {
+    let n = vec2s(&normal, "normal")?;
+    let d = ds.as_array().to_vec();
+    let p = pressure.as_array().to_vec();
+    let ok: Vec<bool> = valid.as_array().iter().map(|&v| v != 0).collect();
+    same_len(
+        n.len(),
+        &[("ds", d.len()), ("pressure", p.len()), ("valid", ok.len())],
+    )?;
+    let f = sph_core::postprocess::probe_force(&n, &d, &p, &ok);
+    Ok((f.x, f.y))
+}
+
 #[pymodule]
 #[pyo3(name = "_core")]
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(interpolate, m)?)?;
+    m.add_function(wrap_pyfunction!(free_surface, m)?)?;
+    m.add_function(wrap_pyfunction!(wedge_cp_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(probe_force, m)?)?;
     m.add_function(wrap_pyfunction!(wedge_cp, m)?)?;
     m.add_function(wrap_pyfunction!(wedge_reference, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;

@@ -46,7 +46,7 @@ PathLike = Union[str, "os.PathLike[str]"]
 Overrides = Union[Mapping[str, Any], Sequence[str], None]
 
 #: The particle arrays of a frame, as stored in results.h5.
-FRAME_FIELDS = ("position", "velocity", "density", "pressure", "kind", "id")
+FRAME_FIELDS = ("position", "velocity", "density", "pressure", "kind", "mass", "id")
 
 
 def run(
@@ -219,6 +219,82 @@ class Results:
                 k: (v.decode() if isinstance(v, bytes) else v)
                 for k, v in f.attrs.items()
             }
+
+    def case_dict(self) -> Dict[str, Any]:
+        """The resolved case, parsed."""
+        try:
+            import tomllib
+        except ImportError:  # Python < 3.11
+            import tomli as tomllib
+        return tomllib.loads(self.case)
+
+    def _kernel(self):
+        c = self.case_dict()
+        return float(self.attrs["h"]), c.get("physics", {}).get("kernel", "wendland")
+
+    def interpolate(self, field: str, points, frame: int = -1, method: str = "shepard"):
+        """Kernel interpolation (in Rust) of a fluid field of one frame at points
+        (m, 2): `method` "shepard" or "linear" (first order, exact for linear
+        fields). Returns (values, filling); filling is 1 inside the fluid."""
+        i = frame if frame >= 0 else self.n_frames + frame
+        f = self.frame(i)
+        fl = f["kind"] == 0
+        h, kernel = self._kernel()
+        vol = f["mass"][fl] / f["density"][fl]
+        return _core.interpolate(
+            np.ascontiguousarray(f["position"][fl]), vol, np.ascontiguousarray(f[field][fl], dtype=float),
+            np.ascontiguousarray(points, dtype=float), h, kernel, method,
+        )
+
+    def grid(self, field: str, x, y, frame: int = -1, method: str = "shepard"):
+        """A fluid field of one frame on the regular grid x (nx,) by y (ny,):
+        an (ny, nx) array, NaN where no fluid is in reach."""
+        xx, yy = np.meshgrid(np.asarray(x, float), np.asarray(y, float))
+        pts = np.column_stack([xx.ravel(), yy.ravel()])
+        v, _ = self.interpolate(field, pts, frame, method)
+        return v.reshape(xx.shape)
+
+    def free_surface(self, frame: int = -1, threshold: float = 1.5) -> np.ndarray:
+        """Boolean mask over the frame's particles: fluid particles on a free
+        surface (divergence of position below `threshold`; walls and bodies fill
+        the kernel support like fluid, so a wetted wall is not a surface)."""
+        i = frame if frame >= 0 else self.n_frames + frame
+        f = self.frame(i)
+        h, kernel = self._kernel()
+        fs = _core.free_surface(np.ascontiguousarray(f["position"]), f["mass"] / f["density"], h, kernel, threshold)
+        return fs & (f["kind"] == 0)
+
+    def cp(self) -> np.ndarray:
+        """Cp samples (t, z/(V t), Cp) of a constant-speed wedge entry, computed (in
+        Rust, as the solver does for cp.csv) from the probe pressures in /body."""
+        b = self.body
+        if b is None:
+            raise ValueError("the run has no body")
+        c = self.case_dict()
+        speed = float(c["body"]["speed"])
+        y_free = max(w["y"][1] for w in c["water"])
+        t_contact = (float(c["body"]["keel"][1]) - y_free) / speed
+        rho0 = float(self.attrs["rho0"])
+        sy = np.ascontiguousarray(b["probe_surface"][:, 1])
+        face = np.ascontiguousarray(b["probe_face"], dtype=np.uint32)
+        rows = [
+            _core.wedge_cp_rows(float(t), float(k[1]), sy, face, np.ascontiguousarray(p), np.ascontiguousarray(v),
+                                y_free, speed, t_contact, rho0)
+            for t, k, p, v in zip(b["time"], b["keel"], b["probe_pressure"], b["probe_valid"])
+        ]
+        return np.vstack(rows) if rows else np.zeros((0, 3))
+
+    def probe_forces(self) -> np.ndarray:
+        """Force of the probe pressures on the modelled body part at each probe
+        sample, (samples, 2) in N/m (integrated in Rust)."""
+        b = self.body
+        if b is None:
+            raise ValueError("the run has no body")
+        n, ds = np.ascontiguousarray(b["probe_normal"]), np.ascontiguousarray(b["probe_ds"])
+        return np.array([
+            _core.probe_force(n, ds, np.ascontiguousarray(p), np.ascontiguousarray(v))
+            for p, v in zip(b["probe_pressure"], b["probe_valid"])
+        ])
 
     @property
     def summary(self) -> Optional[Dict[str, Any]]:

@@ -89,3 +89,18 @@ class WedgeReference(TypedDict, total=False):
 
 def wedge_reference(beta_deg: float) -> WedgeReference:
     """Reference numbers for a wedge of this deadrise (degrees)."""
+
+def interpolate(position: Any, volume: Any, values: Any, points: Any, h: float,
+                kernel: str = "wendland", method: str = "shepard") -> Tuple[Any, Any]:
+    """Kernel interpolation of particle values at points: (values, filling)."""
+
+def free_surface(position: Any, volume: Any, h: float, kernel: str = "wendland",
+                 threshold: float = 1.5) -> Any:
+    """Boolean mask of free-surface particles (divergence of position)."""
+
+def wedge_cp_rows(time: float, keel_y: float, surface_y: Any, face: Any, pressure: Any, valid: Any,
+                  y_free: float, speed: float, t_contact: float, rho0: float) -> Any:
+    """Cp rows (t, z/(V t), Cp) of one probe sample, as in cp.csv."""
+
+def probe_force(normal: Any, ds: Any, pressure: Any, valid: Any) -> Tuple[float, float]:
+    """F = - sum p n ds over valid probes (N/m)."""
