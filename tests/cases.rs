@@ -41,7 +41,7 @@ fn shipped_cases_check() {
 fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
     let good = std::fs::read_to_string(common::case_path("hydrostatic.toml")).unwrap();
     let set = |s: &str| vec![s.to_string()];
-    vec![
+    let mut v = vec![
         (
             "syntax error",
             good.replace("[tank]", "[tank"),
@@ -109,7 +109,107 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
             set("physics.kernel=gaussian"),
             "kernel",
         ),
-    ]
+    ];
+    // Unphysical or inconsistent values, each on its own key.
+    for (what, o, needle) in [
+        (
+            "overlapping blocks",
+            "water=[{x=[0,0.6],y=[0,0.5]},{x=[0.4,1],y=[0,0.5]}]",
+            "overlaps",
+        ),
+        (
+            "out-of-range override index",
+            "water.3.x=[0,1]",
+            "out of range",
+        ),
+        ("negative sound speed", "fluid.c0=-5", "fluid.c0"),
+        ("zero reference density", "fluid.rho0=0", "fluid.rho0"),
+        ("zero end time", "time.end=0", "time.end"),
+        ("CFL above 2", "time.cfl=3", "time.cfl"),
+        (
+            "h/dx out of range",
+            "resolution.h_over_dx=5",
+            "resolution.h_over_dx",
+        ),
+        ("no wall layers", "tank.layers=0", "tank.layers"),
+        ("XSPH above 1", "physics.xsph_eps=1.5", "physics.xsph_eps"),
+        ("negative viscosity", "physics.alpha=-0.1", "physics.alpha"),
+        (
+            "negative frame interval",
+            "output.frame_interval=-1",
+            "output.frame_interval",
+        ),
+        (
+            "series every 0 steps",
+            "output.series_every=0",
+            "output.series_every",
+        ),
+        (
+            "infinite gravity",
+            "physics.gravity=[0,inf]",
+            "physics.gravity",
+        ),
+        (
+            "damping zone over half the tank",
+            r#"damping=[{side="left",width=0.8}]"#,
+            "damping[0].width",
+        ),
+        (
+            "two zones on one side",
+            r#"damping=[{side="left"},{side="left"}]"#,
+            "damping[1].side",
+        ),
+        (
+            "pulse of zero width",
+            r#"pulse={shape="plane",center=[0.5,0.25],amplitude=1,width=0}"#,
+            "pulse.width",
+        ),
+    ] {
+        v.push((what, good.clone(), set(o), needle));
+    }
+    let wedge = std::fs::read_to_string(common::case_path("wedge.toml")).unwrap();
+    for (what, o, needle) in [
+        (
+            "deadrise of 0 deg",
+            "body.deadrise_deg=0",
+            "body.deadrise_deg",
+        ),
+        (
+            "deadrise of 90 deg",
+            "body.deadrise_deg=90",
+            "body.deadrise_deg",
+        ),
+        (
+            "body outside the domain",
+            "body.keel=[0.05,0.6]",
+            "body.keel",
+        ),
+        ("negative entry speed", "body.speed=-1", "body.speed"),
+        (
+            "half-breadth under 4 dx",
+            "body.half_breadth=0.005",
+            "body.half_breadth",
+        ),
+        (
+            "probe too far out",
+            "body.probe_offset=3",
+            "body.probe_offset",
+        ),
+        (
+            "nothing wetted",
+            "body.wetted_fraction=0",
+            "body.wetted_fraction",
+        ),
+        (
+            "table motion without a table",
+            "body.motion=table",
+            "body.velocity_table",
+        ),
+        ("negative sea depth", "sea.depth=-1", "sea.depth"),
+    ] {
+        v.push((what, wedge.clone(), set(o), needle));
+    }
+    v
 }
 
 #[test]
@@ -286,5 +386,51 @@ fn a_killed_run_leaves_readable_frames() {
         let g = f.group(&format!("frames/{name}")).unwrap();
         let pos = g.dataset("position").unwrap().read_2d::<f64>().unwrap();
         assert!(pos.iter().all(|x| x.is_finite()));
+    }
+}
+
+/// A time step beyond the stable limit (CFL 2) blows up within a few steps: the
+/// run stops with a diagnosis (quantity, particle ids and positions, step) in
+/// its exit message and summary.json, and writes no frame of the bad state.
+#[test]
+fn an_unstable_run_stops_with_a_diagnosis() {
+    let out = common::scratch("unstable_run");
+    let o = out.display().to_string();
+    let r = sph(&[
+        "run",
+        "cases/dam_break.toml",
+        "--out",
+        &o,
+        "--set",
+        "resolution.dx=0.05",
+        "--set",
+        "time.cfl=2",
+        "--set",
+        "time.cfl_force=2",
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(!r.status.success(), "an unstable run exited 0");
+    let msg = err.lines().last().unwrap_or_default();
+    println!("{msg}");
+    assert!(
+        msg.contains("unstable at step") && msg.contains("id ") && msg.contains("density"),
+        "{msg}"
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["status"], "unstable");
+    assert!(
+        s["steps"].as_u64().unwrap() < 20,
+        "detected late: {}",
+        s["steps"]
+    );
+    let f = hdf5::File::open(out.join("results.h5")).unwrap();
+    for name in f.group("frames").unwrap().member_names().unwrap() {
+        let g = f.group(&format!("frames/{name}")).unwrap();
+        let rho = g.dataset("density").unwrap().read_1d::<f64>().unwrap();
+        assert!(
+            rho.iter().all(|x| x.is_finite() && *x < 2000.0),
+            "frame {name} holds the bad state"
+        );
     }
 }
