@@ -343,7 +343,13 @@ impl Simulation {
             f.pos[k] = pt.pos[i];
             f.vel[k] = pt.vel[i];
             f.rho[k] = pt.rho[i];
-            f.p[k] = self.pressure[i];
+            // Fluid pressure from the density of the frame itself (the stored
+            // pressure is the mid-step one); walls keep their wall-model value.
+            f.p[k] = if pt.kind[i].is_fluid() {
+                self.params.eos.pressure(pt.rho[i])
+            } else {
+                self.pressure[i]
+            };
             f.kind[k] = pt.kind[i] as u8;
             f.mass[k] = pt.mass[i];
         }
