@@ -22,3 +22,16 @@ pub fn scratch(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     d
 }
+
+/// Run a case to completion into a fresh scratch folder named `name`; returns the folder.
+pub fn run_into(name: &str, case: &sph_core::Case) -> PathBuf {
+    let out = scratch(name);
+    let opts = sph_io::RunOptions {
+        out: out.clone(),
+        threads: None,
+        overwrite: true,
+    };
+    let s = sph_io::run_case(case, &opts, &mut sph_io::Quiet).unwrap();
+    assert_eq!(s.status, "completed", "{}", s.message);
+    out
+}

@@ -26,16 +26,7 @@ fn probes(out: &Path) -> Vec<[f64; 3]> {
 }
 
 fn run(name: &str, set: &[&str]) -> Vec<[f64; 3]> {
-    let case = common::load("pulse.toml", set);
-    let out = common::scratch(name);
-    let opts = sph_io::RunOptions {
-        out: out.clone(),
-        threads: None,
-        overwrite: true,
-    };
-    let s = sph_io::run_case(&case, &opts, &mut sph_io::Quiet).unwrap();
-    assert_eq!(s.status, "completed", "{}", s.message);
-    probes(&out)
+    probes(&common::run_into(name, &common::load("pulse.toml", set)))
 }
 
 /// Linear interpolation of column `k` of a probe series at time t.

@@ -40,14 +40,7 @@ fn run(name: &str, set: &[&str]) -> Run {
 }
 
 fn run_case(name: &str, case: sph_core::Case) -> Run {
-    let out = common::scratch(name);
-    let opts = sph_io::RunOptions {
-        out: out.clone(),
-        threads: None,
-        overwrite: true,
-    };
-    let s = sph_io::run_case(&case, &opts, &mut sph_io::Quiet).unwrap();
-    assert_eq!(s.status, "completed", "{}", s.message);
+    let out = common::run_into(name, &case);
     let cp = read_csv(&out.join("cp.csv"))
         .into_iter()
         .map(|r| [r[0], r[1], r[2]])
