@@ -206,8 +206,44 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
             "body.velocity_table",
         ),
         ("negative sea depth", "sea.depth=-1", "sea.depth"),
+        (
+            "mass on a body at constant speed",
+            "body.mass=10",
+            "body.motion",
+        ),
     ] {
         v.push((what, wedge.clone(), set(o), needle));
+    }
+    let drop = std::fs::read_to_string(common::case_path("wedge_drop.toml")).unwrap();
+    for (what, o, needle) in [
+        ("free body of zero mass", "body.mass=0", "body.mass"),
+        (
+            "free rotation without inertia",
+            r#"body.free=["y","rotation"]"#,
+            "body.inertia",
+        ),
+        (
+            "sideways motion with a symmetry plane",
+            r#"body.free=["x","y"]"#,
+            "body.free",
+        ),
+        (
+            "a degree of freedom listed twice",
+            r#"body.free=["y","y"]"#,
+            "body.free[1]",
+        ),
+        (
+            "unknown degree of freedom",
+            r#"body.free=["z"]"#,
+            "body.free",
+        ),
+        (
+            "negative release time",
+            "body.release_time=-1",
+            "body.release_time",
+        ),
+    ] {
+        v.push((what, drop.clone(), set(o), needle));
     }
     v
 }

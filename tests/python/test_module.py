@@ -251,7 +251,32 @@ def test_short_wedge_run_writes_cp_and_body(tmp_path):
     import csv
 
     rows = list(csv.reader(open(tmp_path / "w" / "body.csv")))
-    assert rows[0] == ["t", "x", "y", "vx", "vy", "fx", "fy", "fx_probe", "fy_probe"]
+    assert rows[0] == ["t", "x", "y", "vx", "vy", "fx", "fy", "fx_probe", "fy_probe",
+                       "theta", "omega", "moment"]
+
+
+def test_free_body_motion_reads_back_and_falls_as_g_t2_over_2(tmp_path):
+    # A floating-wedge case with the body lifted clear of the water: Results.motion
+    # gives body.csv as arrays, and the keel falls as g t^2 / 2 (exact for the
+    # integrator: 1e-9 m).
+    res = sph.run(CASES / "wedge_float.toml", tmp_path / "f",
+                  overrides={"resolution.dx": 0.02, "time.end": 0.05, "body.keel": [0.8, 0.7]})
+    m = res.motion
+    assert set(m) >= {"t", "y", "vy", "fy", "theta", "omega", "moment"}
+    assert len(m["t"]) > 5
+    np.testing.assert_allclose(m["y"], 0.7 - 0.5 * 9.81 * m["t"] ** 2, atol=1e-9)
+    np.testing.assert_allclose(m["vy"], -9.81 * m["t"], atol=1e-9)
+    assert (m["fy"] == 0).all()
+
+
+def test_drop_reference_is_consistent():
+    # The digitised drop test: the 2D velocity from the measured force ends
+    # 0.1 to 0.3 m/s below the rig's measured velocity at 25 ms (wedge.md).
+    z = sph.zhao1996_drop()
+    assert z["mass"] == 241.0 and z["v"][0] == 6.15
+    assert len(z["t_v"]) == len(z["v"]) == len(z["v_2d"])
+    assert 0.1 < z["v"][-1] - z["v_2d"][-1] < 0.3
+    assert abs(z["f"].max() - 25750.0) < 1e-6
 
 
 def test_linear_interpolation_is_exact_away_from_boundaries():

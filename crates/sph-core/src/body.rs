@@ -1,5 +1,6 @@
-//! A rigid body made of boundary particles: geometry, prescribed motion, and
-//! the surface probes that measure its load.
+//! A rigid body made of boundary particles: geometry, motion (prescribed, or
+//! free under the water's force, gravity and an external load), and the
+//! surface probes that measure its load.
 //!
 //! The body's particles use the same wall model as the tank (Adami et al. 2012),
 //! with the body's velocity in the continuity and viscous terms and its
@@ -162,16 +163,77 @@ pub fn probes(faces: &[Face], dx: f64, offset: f64) -> Vec<Probe> {
     out
 }
 
+/// Rigid motion of the body at one instant: the velocity and acceleration of
+/// any of its points follow from those of the centre of mass,
+///     u(x) = V + omega e_z x r,    a(x) = A + alpha e_z x r - omega^2 r,    r = x - X_c.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Kinematics {
+    /// Centre of mass (m).
+    pub centre: Vec2,
+    pub vel: Vec2,
+    /// Angular velocity, anticlockwise (rad/s).
+    pub omega: f64,
+    pub acc: Vec2,
+    pub alpha: f64,
+}
+
+/// e_z x r.
+fn perp(r: Vec2) -> Vec2 {
+    Vec2::new(-r.y, r.x)
+}
+
+/// Rotate a vector anticlockwise by `theta` (rad).
+pub fn rotate(v: Vec2, theta: f64) -> Vec2 {
+    let (s, c) = theta.sin_cos();
+    Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+impl Kinematics {
+    pub fn velocity_at(&self, x: &Vec2) -> Vec2 {
+        self.vel + perp(x - self.centre) * self.omega
+    }
+
+    pub fn acceleration_at(&self, x: &Vec2) -> Vec2 {
+        let r = x - self.centre;
+        self.acc + perp(r) * self.alpha - r * (self.omega * self.omega)
+    }
+}
+
+/// A rigid displacement: translate by `shift` and turn by `turn` about `centre`
+/// (the centre of mass before the move).
+#[derive(Debug, Clone, Copy)]
+pub struct Displacement {
+    centre: Vec2,
+    shift: Vec2,
+    turn: f64,
+}
+
+impl Displacement {
+    pub fn apply(&self, x: &Vec2) -> Vec2 {
+        let r = x - self.centre;
+        let r = if self.turn == 0.0 {
+            r
+        } else {
+            rotate(r, self.turn)
+        };
+        self.centre + self.shift + r
+    }
+}
+
 /// The state of the body during a run.
 #[derive(Debug, Clone)]
 pub struct RigidBody {
     pub config: Body,
+    /// Faces and probes in the body frame, relative to the keel (at theta = 0).
     pub faces: Vec<Face>,
     pub probes: Vec<Probe>,
     /// Keel position (m).
     pub keel: Vec2,
     /// Keel position at t = 0 (m).
     pub keel0: Vec2,
+    /// Rotation from the initial attitude, anticlockwise (rad).
+    pub theta: f64,
+    pub kin: Kinematics,
     /// Whether only the half x >= keel is modelled (symmetry plane through the
     /// keel): the probes cover that half, and forces are reported for the whole.
     pub half: bool,
@@ -185,14 +247,27 @@ impl RigidBody {
             probes.retain(|p| p.surface.x > 0.0);
         }
         let k = config.keel.expect("a resolved case places the keel");
+        let keel = Vec2::new(k[0], k[1]);
+        let c = config.centre_of_mass();
+        let v = config.velocity(0.0);
         RigidBody {
             config: config.clone(),
             faces,
             probes,
-            keel: Vec2::new(k[0], k[1]),
-            keel0: Vec2::new(k[0], k[1]),
+            keel,
+            keel0: keel,
+            theta: 0.0,
+            kin: Kinematics {
+                centre: keel + Vec2::new(c[0], c[1]),
+                vel: Vec2::new(v[0], v[1]),
+                ..Default::default()
+            },
             half,
         }
+    }
+
+    pub fn is_free(&self) -> bool {
+        self.config.motion == crate::config::MotionKind::Free
     }
 
     /// The force on the whole body from the force on its modelled part: with a
@@ -205,14 +280,76 @@ impl RigidBody {
         }
     }
 
-    pub fn velocity(&self, t: f64) -> Vec2 {
-        let v = self.config.velocity(t);
-        Vec2::new(v[0], v[1])
+    /// For prescribed motion, set the velocity and acceleration of time t
+    /// (a free body keeps its own).
+    pub fn prescribe(&mut self, t: f64) {
+        if self.is_free() {
+            return;
+        }
+        let (v, a) = (self.config.velocity(t), self.config.acceleration(t));
+        self.kin.vel = Vec2::new(v[0], v[1]);
+        self.kin.acc = Vec2::new(a[0], a[1]);
     }
 
-    pub fn acceleration(&self, t: f64) -> Vec2 {
-        let a = self.config.acceleration(t);
-        Vec2::new(a[0], a[1])
+    /// Move the body by `tau` at its current velocities; returns the rigid
+    /// displacement to apply to its particles.
+    pub fn drift(&mut self, tau: f64) -> Displacement {
+        let d = Displacement {
+            centre: self.kin.centre,
+            shift: self.kin.vel * tau,
+            turn: self.kin.omega * tau,
+        };
+        self.keel = d.apply(&self.keel);
+        self.kin.centre += d.shift;
+        self.theta += d.turn;
+        d
+    }
+
+    /// Newton's second law over `dt` for the free degrees of freedom, with the
+    /// water's force and moment about the centre of mass (whole body), gravity and
+    /// the external load:
+    ///     M dV/dt = F + F_ext + M g,     I d(omega)/dt = M_z + M_ext.
+    /// The fixed ones keep zero acceleration, and so do all before the release
+    /// time (`t` is the middle of the step, where the force was evaluated).
+    pub fn kick(&mut self, force: Vec2, moment: f64, gravity: Vec2, t: f64, dt: f64) {
+        if !self.is_free() {
+            return;
+        }
+        if t < self.config.release_time {
+            self.kin.acc = Vec2::zeros();
+            self.kin.alpha = 0.0;
+            return;
+        }
+        use crate::config::Dof;
+        let cfg = &self.config;
+        let m = cfg.mass.expect("validated: a free body has a mass");
+        let e = cfg.external_force;
+        let a = (force + Vec2::new(e[0], e[1])) / m + gravity;
+        let acc = Vec2::new(
+            if cfg.is_free(Dof::X) { a.x } else { 0.0 },
+            if cfg.is_free(Dof::Y) { a.y } else { 0.0 },
+        );
+        let alpha = match (cfg.is_free(Dof::Rotation), cfg.inertia) {
+            (true, Some(i)) => (moment + e[2]) / i,
+            _ => 0.0,
+        };
+        self.kin.acc = acc;
+        self.kin.alpha = alpha;
+        self.kin.vel += acc * dt;
+        self.kin.omega += alpha * dt;
+    }
+
+    /// Where the probes sample now (m).
+    pub fn probe_points(&self) -> Vec<Vec2> {
+        self.probes
+            .iter()
+            .map(|p| self.keel + rotate(p.at, self.theta))
+            .collect()
+    }
+
+    /// A probe's outward normal now.
+    pub fn probe_normal(&self, p: &Probe) -> Vec2 {
+        rotate(p.normal, self.theta)
     }
 }
 
@@ -234,6 +371,12 @@ mod tests {
             layers: None,
             probe_offset: 0.5,
             wetted_fraction: 0.8,
+            mass: None,
+            inertia: None,
+            centre_of_mass: None,
+            free: vec![],
+            external_force: [0.0; 3],
+            release_time: 0.0,
         }
     }
 

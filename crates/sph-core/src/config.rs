@@ -375,6 +375,32 @@ pub enum MotionKind {
     Constant,
     /// Velocity interpolated linearly in `velocity_table`.
     Table,
+    /// Moved by the water, gravity and `external_force` (Newton's second law for
+    /// the degrees of freedom in `free`), from an initial downward `speed`.
+    Free,
+}
+
+/// A degree of freedom of a free body.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Dof {
+    X,
+    Y,
+    Rotation,
+}
+
+impl Dof {
+    pub fn name(self) -> &'static str {
+        match self {
+            Dof::X => "x",
+            Dof::Y => "y",
+            Dof::Rotation => "rotation",
+        }
+    }
+}
+
+fn default_free() -> Vec<Dof> {
+    vec![Dof::Y]
 }
 
 /// A rigid body of boundary particles (same wall model as the tank).
@@ -410,6 +436,28 @@ pub struct Body {
     /// Fraction of the half-breadth wetted (Wagner) at the default end time.
     #[serde(default = "default_wetted_fraction")]
     pub wetted_fraction: f64,
+    /// Mass per metre of span (kg/m), for free motion.
+    #[serde(default)]
+    pub mass: Option<f64>,
+    /// Moment of inertia about the centre of mass per metre of span (kg m),
+    /// for free motion with "rotation" free.
+    #[serde(default)]
+    pub inertia: Option<f64>,
+    /// Centre of mass relative to the keel (m); default: the centroid of the
+    /// section (wedge and sides, uniformly filled).
+    #[serde(default)]
+    pub centre_of_mass: Option<[f64; 2]>,
+    /// Degrees of freedom a free body moves in; the others are held fixed.
+    #[serde(default = "default_free")]
+    pub free: Vec<Dof>,
+    /// Constant external force and moment on a free body: [fx, fy, mz]
+    /// (N/m, N/m, N m/m; mz anticlockwise), added to gravity and the water.
+    #[serde(default)]
+    pub external_force: [f64; 3],
+    /// A free body keeps its initial velocity until this time (s), as a drop rig
+    /// holds its model before letting go; the water settles around it meanwhile.
+    #[serde(default)]
+    pub release_time: f64,
 }
 
 fn default_probe_offset() -> f64 {
@@ -443,10 +491,11 @@ impl Body {
         std::f64::consts::FRAC_PI_2 / self.tan_beta()
     }
 
-    /// The largest downward entry speed of the motion (m/s).
+    /// The largest downward entry speed of the motion (m/s); for a free body,
+    /// the initial speed.
     pub fn entry_speed(&self) -> f64 {
         match self.motion {
-            MotionKind::Constant => self.speed,
+            MotionKind::Constant | MotionKind::Free => self.speed,
             MotionKind::Table => self
                 .velocity_table
                 .iter()
@@ -460,10 +509,32 @@ impl Body {
         self.half_breadth * self.tan_beta()
     }
 
-    /// Velocity (vx, vy) at time t.
+    /// Area of the whole section, wedge and sides (m^2).
+    pub fn section_area(&self) -> f64 {
+        let (b, r) = (self.half_breadth, self.knuckle_rise());
+        b * r + 2.0 * b * self.side_height
+    }
+
+    /// Centre of mass relative to the keel (m): given, or the section's centroid
+    /// (triangle at 2/3 of the rise, sides' rectangle at its middle).
+    pub fn centre_of_mass(&self) -> [f64; 2] {
+        if let Some(c) = self.centre_of_mass {
+            return c;
+        }
+        let (b, r, s) = (self.half_breadth, self.knuckle_rise(), self.side_height);
+        let (a_tri, a_side) = (b * r, 2.0 * b * s);
+        let y = (a_tri * 2.0 * r / 3.0 + a_side * (r + 0.5 * s)) / (a_tri + a_side);
+        [0.0, y]
+    }
+
+    pub fn is_free(&self, d: Dof) -> bool {
+        self.motion == MotionKind::Free && self.free.contains(&d)
+    }
+
+    /// Velocity (vx, vy) at time t (for a free body: at t = 0).
     pub fn velocity(&self, t: f64) -> [f64; 2] {
         match self.motion {
-            MotionKind::Constant => [0.0, -self.speed],
+            MotionKind::Constant | MotionKind::Free => [0.0, -self.speed],
             MotionKind::Table => {
                 let tab = &self.velocity_table;
                 let k = tab.partition_point(|r| r[0] <= t);
@@ -480,10 +551,11 @@ impl Body {
         }
     }
 
-    /// Acceleration at time t (piecewise constant for a table).
+    /// Acceleration at time t (piecewise constant for a table; for a free body,
+    /// zero: its acceleration comes from the forces).
     pub fn acceleration(&self, t: f64) -> [f64; 2] {
         match self.motion {
-            MotionKind::Constant => [0.0, 0.0],
+            MotionKind::Constant | MotionKind::Free => [0.0, 0.0],
             MotionKind::Table => {
                 let tab = &self.velocity_table;
                 let k = tab.partition_point(|r| r[0] <= t);
@@ -591,7 +663,7 @@ impl Case {
             if body.motion != MotionKind::Constant {
                 return Err(CaseError::new(
                     "time.end",
-                    "is needed when the body moves by a table",
+                    "is needed unless the body moves at constant speed",
                 ));
             }
             // Wagner: c = kappa V t, so c_end is wetted at t = c_end / (kappa V).
@@ -816,6 +888,16 @@ impl Case {
         }
         if let Some(b) = &self.body {
             check_body(b)?;
+            let e = b.external_force;
+            let sideways =
+                b.is_free(Dof::X) || b.is_free(Dof::Rotation) || e[0] != 0.0 || e[2] != 0.0;
+            if self.symmetry.enabled && sideways {
+                return Err(CaseError::new(
+                    "body.free",
+                    "with a symmetry plane the body can only move in y (and take no \
+                     sideways force or moment); disable [symmetry] for x or rotation",
+                ));
+            }
             let [kx, ky] = b.keel.unwrap_or([0.5 * tank.width, 0.0]);
             finite("body.keel", &[kx, ky])?;
             let half = b.half_breadth + b.layers.unwrap_or(3) as f64 * dx;
@@ -873,16 +955,22 @@ impl Case {
         if let Some(v) = self.fluid.max_speed {
             return v;
         }
-        if let Some(b) = &self.body {
-            return b.entry_speed() * b.kappa().max(1.0);
-        }
         let fall = (2.0 * self.gravity_magnitude() * self.water_top()).sqrt();
         let init = self
             .water
             .iter()
             .map(|w| (w.velocity[0].powi(2) + w.velocity[1].powi(2)).sqrt())
             .fold(0.0, f64::max);
-        fall.max(init)
+        let body = self.body.as_ref().map_or(0.0, |b| {
+            let mut v = b.entry_speed();
+            if b.motion == MotionKind::Free {
+                // Speed at first contact after falling from the keel's height.
+                let drop = b.keel.map_or(0.0, |k| (k[1] - self.water_top()).max(0.0));
+                v = (v * v + 2.0 * self.gravity_magnitude() * drop).sqrt();
+            }
+            v * b.kappa().max(1.0)
+        });
+        fall.max(init).max(body)
     }
 
     /// The speed of sound: given, or c0_factor x max_speed.
@@ -956,8 +1044,56 @@ fn check_body(b: &Body) -> Result<(), CaseError> {
             ));
         }
     }
+    if b.motion != MotionKind::Free {
+        let set = b.mass.is_some()
+            || b.inertia.is_some()
+            || b.centre_of_mass.is_some()
+            || b.external_force != [0.0; 3]
+            || b.release_time != 0.0;
+        if set {
+            return Err(CaseError::new(
+                "body.motion",
+                "mass, inertia, centre_of_mass, external_force and release_time need motion = \"free\"",
+            ));
+        }
+    }
     match b.motion {
         MotionKind::Constant => positive("body.speed", b.speed)?,
+        MotionKind::Free => {
+            non_negative("body.speed", b.speed)?;
+            match b.mass {
+                Some(m) => positive("body.mass", m)?,
+                None => {
+                    return Err(CaseError::new(
+                        "body.mass",
+                        "is needed for motion = \"free\"",
+                    ))
+                }
+            }
+            match (b.inertia, b.free.contains(&Dof::Rotation)) {
+                (Some(i), _) => positive("body.inertia", i)?,
+                (None, true) => {
+                    return Err(CaseError::new(
+                        "body.inertia",
+                        "is needed when \"rotation\" is free",
+                    ))
+                }
+                (None, false) => {}
+            }
+            for (i, d) in b.free.iter().enumerate() {
+                if b.free[..i].contains(d) {
+                    return Err(CaseError::new(
+                        format!("body.free[{i}]"),
+                        format!("\"{}\" is listed twice", d.name()),
+                    ));
+                }
+            }
+            if let Some(c) = b.centre_of_mass {
+                finite("body.centre_of_mass", &c)?;
+            }
+            finite("body.external_force", &b.external_force)?;
+            non_negative("body.release_time", b.release_time)?;
+        }
         MotionKind::Table => {
             if b.velocity_table.is_empty() {
                 return Err(CaseError::new("body.velocity_table", "is empty"));

@@ -205,13 +205,13 @@ pub fn density_gradients(prm: &Params, cells: &CellList, f: &Fields, out: &mut [
 /// fluid's momentum equation (action and reaction): for each body particle w,
 ///     F_w = - sum_f m_f a_f(from w),  a_f(from w) = pressure (+ viscous, no-slip) term
 /// The result is per unit span (2D), for the modelled particles only (with a
-/// symmetry plane, the half body). Summed in a fixed order, so it does not
-/// depend on the thread count.
-pub fn body_force(prm: &Params, cells: &CellList, f: &Fields) -> Vec2 {
+/// symmetry plane, the half body), with its moment about `centre`
+/// (M_z = sum_w (x_w - centre) x F_w, anticlockwise).
+pub fn body_force(prm: &Params, cells: &CellList, f: &Fields, centre: Vec2) -> (Vec2, f64) {
     let s2 = prm.kernel.support().powi(2);
     let no_slip = prm.wall_slip == WallSlip::NoSlip;
     let mirror = prm.mirror.as_ref();
-    let per: Vec<Vec2> = (0..f.pos.len())
+    let per: Vec<(Vec2, f64)> = (0..f.pos.len())
         .into_par_iter()
         .filter(|&w| f.kind[w] == Kind::Body)
         .map(|w| {
@@ -242,8 +242,11 @@ pub fn body_force(prm: &Params, cells: &CellList, f: &Fields) -> Vec2 {
                 }
                 fw -= a * f.mass[b];
             });
-            fw
+            let r = f.pos[w] - centre;
+            (fw, r.x * fw.y - r.y * fw.x)
         })
         .collect();
-    per.iter().fold(Vec2::zeros(), |s, v| s + v)
+    // Summed in particle order, so the total does not depend on the thread count.
+    per.iter()
+        .fold((Vec2::zeros(), 0.0), |(s, m), (v, mz)| (s + v, m + mz))
 }

@@ -28,4 +28,4 @@ pub mod walls;
 pub use config::{Case, CaseError};
 pub use diagnostics::Instability;
 pub use particles::{Kind, Vec2};
-pub use solver::{Frame, Simulation};
+pub use solver::{Frame, Simulation, State};

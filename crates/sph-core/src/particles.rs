@@ -30,7 +30,7 @@ impl Kind {
 }
 
 /// The evolving state and the derivatives of the last interaction pass.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct Particles {
     pub pos: Vec<Vec2>,
     pub vel: Vec<Vec2>,

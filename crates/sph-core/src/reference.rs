@@ -89,6 +89,93 @@ pub fn force_coefficient_mlm(beta_deg: f64) -> f64 {
     0.5 * kappa(beta_deg) * integral
 }
 
+/// The free-fall drop test of Zhao, Faltinsen & Aarsnes (1996, 21st Symp. Naval
+/// Hydrodynamics, Fig. 15): a 30 deg wedge of breadth 0.50 m with knuckles and
+/// vertical sides, on a 1.0 m long rig of 241 kg, entering at 6.15 m/s. The
+/// figures were read by eye from the paper's figure (wedge.md; +-0.05 m/s and
+/// +-250 N on the 0.20 m force-measuring section).
+pub mod zhao1996 {
+    /// Rig mass per metre of span (kg/m).
+    pub const MASS: f64 = 241.0;
+    /// Entry speed at first contact (m/s).
+    pub const SPEED: f64 = 6.15;
+    /// Length of the force-measuring section (m): force per metre = F / 0.2.
+    pub const SECTION: f64 = 0.20;
+    /// Measured drop velocity: (t s, V m/s, downward).
+    pub const VELOCITY: [(f64, f64); 11] = [
+        (0.0, 6.15),
+        (0.0025, 6.14),
+        (0.005, 6.08),
+        (0.0075, 5.97),
+        (0.010, 5.80),
+        (0.0125, 5.58),
+        (0.015, 5.35),
+        (0.0175, 5.15),
+        (0.020, 5.02),
+        (0.0225, 4.94),
+        (0.025, 4.90),
+    ];
+    /// Measured vertical force on the 0.2 m section, and the paper's fully
+    /// nonlinear 2D solution with the measured velocity: (t s, F N, F_2D N).
+    pub const SECTION_FORCE: [(f64, f64, f64); 12] = [
+        (0.0, 0.0, 0.0),
+        (0.0025, 1400.0, 1400.0),
+        (0.005, 2800.0, 2850.0),
+        (0.0075, 3900.0, 4200.0),
+        (0.010, 4500.0, 5500.0),
+        (0.0125, 4900.0, 6200.0),
+        (0.0145, 5150.0, 6550.0),
+        (0.0155, 5100.0, 6650.0),
+        (0.0175, 3700.0, 5000.0),
+        (0.020, 2600.0, 3500.0),
+        (0.0225, 2300.0, 3100.0),
+        (0.025, 1900.0, 2800.0),
+    ];
+
+    fn interp(t: f64, ts: &[f64], ys: &[f64]) -> f64 {
+        let k = ts.partition_point(|&x| x <= t).clamp(1, ts.len() - 1);
+        let s = ((t - ts[k - 1]) / (ts[k] - ts[k - 1])).clamp(0.0, 1.0);
+        ys[k - 1] + s * (ys[k] - ys[k - 1])
+    }
+
+    /// Measured force per metre of span at t (N/m), linear between the points.
+    pub fn force_per_metre(t: f64) -> f64 {
+        let ts: Vec<f64> = SECTION_FORCE.iter().map(|r| r.0).collect();
+        let fs: Vec<f64> = SECTION_FORCE.iter().map(|r| r.1 / SECTION).collect();
+        interp(t, &ts, &fs)
+    }
+
+    /// The paper's nonlinear 2D force per metre at t (N/m).
+    pub fn force_2d_per_metre(t: f64) -> f64 {
+        let ts: Vec<f64> = SECTION_FORCE.iter().map(|r| r.0).collect();
+        let fs: Vec<f64> = SECTION_FORCE.iter().map(|r| r.2 / SECTION).collect();
+        interp(t, &ts, &fs)
+    }
+
+    /// Measured velocity at t (m/s, downward).
+    pub fn velocity(t: f64) -> f64 {
+        let ts: Vec<f64> = VELOCITY.iter().map(|r| r.0).collect();
+        let vs: Vec<f64> = VELOCITY.iter().map(|r| r.1).collect();
+        interp(t, &ts, &vs)
+    }
+
+    /// The velocity a strictly 2D body of 241 kg/m would have under the measured
+    /// section force per metre and gravity: V(t) = V0 + g t - (1/M) int F dt.
+    /// The rig itself slows less (its 0.4 m dummy sections at the ends feel less
+    /// than the middle section), so this is the 2D-consistent reference; the two
+    /// differ by 0.18 m/s at 25 ms.
+    pub fn velocity_2d_from_measured_force(t: f64, g: f64) -> f64 {
+        let n = 2000;
+        let h = t / n as f64;
+        let impulse: f64 = (0..n)
+            .map(|i| {
+                0.5 * h * (force_per_metre(i as f64 * h) + force_per_metre((i + 1) as f64 * h))
+            })
+            .sum();
+        SPEED + g * t - impulse / MASS
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -109,5 +196,28 @@ mod tests {
         // The similarity peak lies 3 to 7 % below the jet-root bound.
         let ratio = SIMILARITY_30DEG_PEAK.1 / cp_max_jet_root(30.0);
         assert!((0.93..0.97).contains(&ratio));
+    }
+}
+
+#[cfg(test)]
+mod drop_tests {
+    use super::zhao1996 as z;
+
+    /// The digitised figures hang together: the rig's measured deceleration,
+    /// M (g - dV/dt) per metre, is within 25 % of the measured section force per
+    /// metre around the peak (the rig's ends feel less, so it is smaller), and
+    /// the 2D velocity from that force ends 0.1 to 0.3 m/s below the measured one.
+    #[test]
+    fn drop_test_figures_are_consistent() {
+        for t in [0.010, 0.0125, 0.015] {
+            let dvdt = (z::velocity(t + 0.0025) - z::velocity(t - 0.0025)) / 0.005;
+            let rig = z::MASS * (9.81 - dvdt);
+            let ratio = rig / z::force_per_metre(t);
+            assert!((0.75..1.0).contains(&ratio), "t = {t}: rig/section {ratio}");
+        }
+        let gap = z::velocity(0.025) - z::velocity_2d_from_measured_force(0.025, 9.81);
+        assert!((0.1..0.3).contains(&gap), "2D velocity gap {gap}");
+        assert_eq!(z::velocity(0.0), 6.15);
+        assert!((z::force_2d_per_metre(0.0155) - 33250.0).abs() < 1e-9);
     }
 }

@@ -79,9 +79,9 @@ pub fn build_particles(case: &Case) -> Particles {
             })
             .collect();
         parts = retain(parts, &keep);
-        let v = body.velocity(0.0);
         for p in crate::body::particles(&body.faces, dx, layers) {
-            parts.push(Kind::Body, body.keel + p, v, eos.rho0, wall_mass);
+            let x = body.keel + p;
+            parts.push(Kind::Body, x, body.kin.velocity_at(&x), eos.rho0, wall_mass);
         }
     }
     if let Some(x0) = case.symmetry_plane() {

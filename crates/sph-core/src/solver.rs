@@ -48,9 +48,10 @@ pub struct Simulation {
     grad_rho: Vec<Vec2>,
     /// The moving body, if the scene has one.
     pub body: Option<RigidBody>,
-    /// Force of the fluid on the body from the last momentum pass (N/m).
+    /// Force of the fluid on the (whole) body from the last momentum pass (N/m).
     pub body_force: Vec2,
-    body_acc: Vec2,
+    /// Its moment about the body's centre of mass (N m/m, anticlockwise).
+    pub body_moment: f64,
 }
 
 impl Simulation {
@@ -91,7 +92,7 @@ impl Simulation {
             grad_rho: Vec::new(),
             body,
             body_force: Vec2::zeros(),
-            body_acc: Vec2::zeros(),
+            body_moment: 0.0,
         };
         // Initial derivatives: the momentum pass sorts and gives |a| for the first dt.
         sim.momentum_pass();
@@ -121,6 +122,7 @@ impl Simulation {
                 }
                 *p = eos.pressure(*rho);
             });
+        let kin = self.body.as_ref().map_or(Default::default(), |b| b.kin);
         match prm.wall_model {
             WallModel::Adami => {
                 walls::adami_extrapolate(
@@ -131,7 +133,7 @@ impl Simulation {
                     &pt.kind,
                     &self.pressure,
                     &pt.rho,
-                    self.body_acc,
+                    &kin,
                     &mut self.wall,
                 );
                 let wall = &self.wall;
@@ -167,25 +169,29 @@ impl Simulation {
         };
         interaction::forces(prm, &self.cells, &fields, &mut pt.acc, &mut pt.xsph);
         if let Some(b) = &self.body {
-            self.body_force = b.whole(interaction::body_force(prm, &self.cells, &fields));
+            let (f, m) = interaction::body_force(prm, &self.cells, &fields, kin.centre);
+            self.body_force = b.whole(f);
+            // With a symmetry plane the whole body has no moment.
+            self.body_moment = if b.half { 0.0 } else { m };
         }
     }
 
-    /// Give the body particles the body's velocity at time t (and remember its
-    /// acceleration for the wall pressure).
+    /// Give the body particles the velocity of their point of the body at time
+    /// t (prescribed motion: from the case; free motion: the body's own state).
     fn set_body_motion(&mut self, t: f64) {
-        let Some(body) = &self.body else {
+        let Some(body) = &mut self.body else {
             return;
         };
-        let v = body.velocity(t);
-        self.body_acc = body.acceleration(t);
+        body.prescribe(t);
+        let kin = body.kin;
         let pt = &mut self.particles;
         pt.vel
             .par_iter_mut()
+            .zip(pt.pos.par_iter())
             .zip(pt.kind.par_iter())
-            .for_each(|(u, k)| {
+            .for_each(|((u, x), k)| {
                 if *k == Kind::Body {
-                    *u = v;
+                    *u = kin.velocity_at(x);
                 }
             });
     }
@@ -231,16 +237,13 @@ impl Simulation {
             });
     }
 
-    /// Drift fluid positions by `tau` (v + xsph), and the body (rigidly) by
-    /// `tau` times its velocity at `t_body`.
+    /// Drift fluid positions by `tau` (v + xsph), and the body rigidly by `tau`
+    /// at its velocity at `t_body` (prescribed) or its current one (free).
     fn drift_positions(&mut self, tau: f64, t_body: f64) {
-        let vb = self
-            .body
-            .as_ref()
-            .map_or(Vec2::zeros(), |b| b.velocity(t_body));
-        if let Some(b) = &mut self.body {
-            b.keel += vb * tau;
-        }
+        let moved = self.body.as_mut().map(|b| {
+            b.prescribe(t_body);
+            b.drift(tau)
+        });
         let pt = &mut self.particles;
         pt.pos
             .par_iter_mut()
@@ -249,7 +252,7 @@ impl Simulation {
             .zip(pt.kind.par_iter())
             .for_each(|(((x, v), xs), k)| match k {
                 Kind::Fluid => *x += (v + xs) * tau,
-                Kind::Body => *x += vb * tau,
+                Kind::Body => *x = moved.expect("body particles need a body").apply(x),
                 Kind::Wall => {}
             });
     }
@@ -291,6 +294,15 @@ impl Simulation {
                     *v += a * dt;
                 }
             });
+        if let Some(b) = &mut self.body {
+            b.kick(
+                self.body_force,
+                self.body_moment,
+                self.params.gravity,
+                t0 + half,
+                dt,
+            );
+        }
         self.drift_positions(half, t0 + dt);
         self.set_body_motion(t0 + dt);
         self.density_pass();
@@ -359,10 +371,7 @@ impl Simulation {
     /// Pressure at the body's surface probes (empty without a body).
     pub fn probe_samples(&self) -> Vec<crate::probes::Sample> {
         match &self.body {
-            Some(b) => {
-                let pts: Vec<Vec2> = b.probes.iter().map(|p| b.keel + p.at).collect();
-                crate::probes::sample_pressure(self, &pts)
-            }
+            Some(b) => crate::probes::sample_pressure(self, &b.probe_points()),
             None => Vec::new(),
         }
     }
@@ -378,7 +387,7 @@ impl Simulation {
                 .iter()
                 .zip(samples)
                 .fold(Vec2::zeros(), |f, (p, s)| {
-                    f - p.normal * (s.pressure * p.ds)
+                    f - b.probe_normal(p) * (s.pressure * p.ds)
                 }),
         )
     }
@@ -386,6 +395,78 @@ impl Simulation {
     /// The cell list of the last evaluation (for probes and post-processing).
     pub fn cells(&self) -> &CellList {
         &self.cells
+    }
+}
+
+/// What one step hands to the next: restoring it into a simulation of the same
+/// case continues the run bit for bit (the particles are kept in the solver's
+/// own cell order, so sums run in the same order).
+#[derive(Debug, Clone, PartialEq)]
+pub struct State {
+    pub time: f64,
+    pub step: u64,
+    pub dt: f64,
+    pub limits: StepLimits,
+    pub particles: Particles,
+    /// Mid-step pressure of the last momentum pass (walls: wall-model value).
+    pub pressure: Vec<f64>,
+    /// Keel, rotation and motion of the body, with the water's last load on it.
+    pub body: Option<(Vec2, f64, crate::body::Kinematics)>,
+    pub body_force: Vec2,
+    pub body_moment: f64,
+}
+
+impl Simulation {
+    /// A copy of the state between two steps.
+    pub fn state(&self) -> State {
+        State {
+            time: self.time,
+            step: self.step,
+            dt: self.dt,
+            limits: self.limits,
+            particles: self.particles.clone(),
+            pressure: self.pressure.clone(),
+            body: self.body.as_ref().map(|b| (b.keel, b.theta, b.kin)),
+            body_force: self.body_force,
+            body_moment: self.body_moment,
+        }
+    }
+
+    /// Continue from a saved state of the same scene; refuses one whose
+    /// particles (count, kinds) or body do not match this scene's.
+    pub fn restore(&mut self, s: State) -> Result<(), String> {
+        let n = self.particles.len();
+        if s.particles.len() != n || s.pressure.len() != n {
+            return Err(format!(
+                "the saved state has {} particles, the case makes {n}",
+                s.particles.len()
+            ));
+        }
+        for k in [Kind::Fluid, Kind::Wall, Kind::Body] {
+            if s.particles.count(k) != self.particles.count(k) {
+                return Err(format!(
+                    "the saved state has a different number of {k:?} particles"
+                ));
+            }
+        }
+        match (&mut self.body, s.body) {
+            (Some(b), Some((keel, theta, kin))) => {
+                b.keel = keel;
+                b.theta = theta;
+                b.kin = kin;
+            }
+            (None, None) => {}
+            _ => return Err("the saved state and the case disagree on the body".into()),
+        }
+        self.time = s.time;
+        self.step = s.step;
+        self.dt = s.dt;
+        self.limits = s.limits;
+        self.particles = s.particles;
+        self.pressure = s.pressure;
+        self.body_force = s.body_force;
+        self.body_moment = s.body_moment;
+        Ok(())
     }
 }
 

@@ -12,6 +12,7 @@
 //! floored at rho0 here so that a wall never attracts fluid (as PySPH's
 //! Tait-with-hydrostatic-correction does).
 
+use crate::body::Kinematics;
 use crate::cells::CellList;
 use crate::params::Params;
 use crate::particles::{Kind, Vec2};
@@ -27,8 +28,8 @@ pub struct WallState {
 
 /// Wall pressure, density and ghost velocity by Adami extrapolation, written to
 /// `out` (one entry per particle, only walls filled; reused between steps).
-/// Tank walls are fixed; body particles carry the body's acceleration `acc_body`,
-/// which enters the wall pressure as (g - a_w).
+/// Tank walls are fixed; body particles carry the acceleration of their point
+/// of the rigid body, which enters the wall pressure as (g - a_w).
 pub fn adami_extrapolate(
     prm: &Params,
     cells: &CellList,
@@ -37,7 +38,7 @@ pub fn adami_extrapolate(
     kind: &[Kind],
     p: &[f64],
     rho: &[f64],
-    acc_body: Vec2,
+    body: &Kinematics,
     out: &mut [WallState],
 ) {
     let s2 = prm.kernel.support().powi(2);
@@ -46,7 +47,7 @@ pub fn adami_extrapolate(
         let acc_wall = match kind[w] {
             Kind::Fluid => return,
             Kind::Wall => Vec2::zeros(),
-            Kind::Body => acc_body,
+            Kind::Body => body.acceleration_at(&pos[w]),
         };
         let (mut sw, mut spw) = (0.0, 0.0);
         let mut srw = Vec2::zeros();

@@ -326,7 +326,11 @@ impl BodyOutput {
         let mut csv = std::io::BufWriter::new(
             std::fs::File::create(dir.join("body.csv")).map_err(|e| e.to_string())?,
         );
-        writeln!(csv, "t,x,y,vx,vy,fx,fy,fx_probe,fy_probe").map_err(|e| e.to_string())?;
+        writeln!(
+            csv,
+            "t,x,y,vx,vy,fx,fy,fx_probe,fy_probe,theta,omega,moment"
+        )
+        .map_err(|e| e.to_string())?;
         let cp = if b.config.motion == sph_core::config::MotionKind::Constant {
             let mut f = std::io::BufWriter::new(
                 std::fs::File::create(dir.join("cp.csv")).map_err(|e| e.to_string())?,
@@ -352,12 +356,23 @@ impl BodyOutput {
         use std::io::Write;
         let b = sim.body.as_ref().expect("body output without body");
         let fp = sim.probe_force(&sim.probe_samples());
-        let v = b.velocity(sim.time);
+        let v = b.kin.vel;
         let f = sim.body_force;
         writeln!(
             self.csv,
-            "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
-            sim.time, b.keel.x, b.keel.y, v.x, v.y, f.x, f.y, fp.x, fp.y
+            "{:.9e},{:.9e},{:.9e},{:.12e},{:.12e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+            sim.time,
+            b.keel.x,
+            b.keel.y,
+            v.x,
+            v.y,
+            f.x,
+            f.y,
+            fp.x,
+            fp.y,
+            b.theta,
+            b.kin.omega,
+            sim.body_moment
         )
     }
 

@@ -353,6 +353,44 @@ fn wedge_reference<'py>(
     Ok(d)
 }
 
+/// The drop test of Zhao, Faltinsen & Aarsnes (1996) as digitised in wedge.md:
+/// mass (kg/m), speed (m/s), the measured velocity (t_v s, v m/s downward), the
+/// measured and nonlinear-2D force per metre (t_f s, f, f_2d N/m), and the
+/// velocity of a 2D body under the measured force per metre (v_2d at t_v).
+#[pyfunction]
+fn zhao1996_drop<'py>(py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    use numpy::IntoPyArray;
+    use sph_core::reference::zhao1996 as z;
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("mass", z::MASS)?;
+    d.set_item("speed", z::SPEED)?;
+    let tv: Vec<f64> = z::VELOCITY.iter().map(|r| r.0).collect();
+    let v2: Vec<f64> = tv
+        .iter()
+        .map(|&t| z::velocity_2d_from_measured_force(t, 9.81))
+        .collect();
+    d.set_item(
+        "v",
+        z::VELOCITY
+            .iter()
+            .map(|r| r.1)
+            .collect::<Vec<_>>()
+            .into_pyarray(py),
+    )?;
+    d.set_item("v_2d", v2.into_pyarray(py))?;
+    d.set_item("t_v", tv.into_pyarray(py))?;
+    let col = |k: usize| -> Vec<f64> {
+        z::SECTION_FORCE
+            .iter()
+            .map(|r| [r.0, r.1 / z::SECTION, r.2 / z::SECTION][k])
+            .collect()
+    };
+    d.set_item("t_f", col(0).into_pyarray(py))?;
+    d.set_item("f", col(1).into_pyarray(py))?;
+    d.set_item("f_2d", col(2).into_pyarray(py))?;
+    Ok(d)
+}
+
 /// A float vector handed back to Python.
 type Array1<'py> = Bound<'py, numpy::PyArray1<f64>>;
 
@@ -528,6 +566,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(probe_force, m)?)?;
     m.add_function(wrap_pyfunction!(wedge_cp, m)?)?;
     m.add_function(wrap_pyfunction!(wedge_reference, m)?)?;
+    m.add_function(wrap_pyfunction!(zhao1996_drop, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;

@@ -26,7 +26,7 @@ import h5py
 import numpy as np
 
 from . import _core
-from ._core import CaseError, check, version, wedge_cp, wedge_reference
+from ._core import CaseError, check, version, wedge_cp, wedge_reference, zhao1996_drop
 
 __all__ = [
     "run",
@@ -36,6 +36,7 @@ __all__ = [
     "CaseError",
     "wedge_cp",
     "wedge_reference",
+    "zhao1996_drop",
     "read_cp",
     "__version__",
 ]
@@ -283,6 +284,19 @@ class Results:
             for t, k, p, v in zip(b["time"], b["keel"], b["probe_pressure"], b["probe_valid"])
         ]
         return np.vstack(rows) if rows else np.zeros((0, 3))
+
+    @property
+    def motion(self) -> Optional[Dict[str, np.ndarray]]:
+        """The body's motion and load from body.csv, every series row: ``t``,
+        keel ``x``, ``y``, centre-of-mass velocity ``vx``, ``vy``, water force
+        ``fx``, ``fy`` (pair sums, N/m), ``fx_probe``, ``fy_probe``, rotation
+        ``theta`` (rad), ``omega`` (rad/s) and the water's ``moment`` about the
+        centre of mass (N m/m); None when the case has no body."""
+        p = self.path / "body.csv"
+        if not p.exists():
+            return None
+        d = np.genfromtxt(p, delimiter=",", names=True, ndmin=1)
+        return {name: np.atleast_1d(d[name]) for name in d.dtype.names}
 
     def probe_forces(self) -> np.ndarray:
         """Force of the probe pressures on the modelled body part at each probe

@@ -90,6 +90,21 @@ class WedgeReference(TypedDict, total=False):
 def wedge_reference(beta_deg: float) -> WedgeReference:
     """Reference numbers for a wedge of this deadrise (degrees)."""
 
+class Zhao1996Drop(TypedDict):
+    mass: float
+    speed: float
+    t_v: Any
+    v: Any
+    v_2d: Any
+    t_f: Any
+    f: Any
+    f_2d: Any
+
+def zhao1996_drop() -> Zhao1996Drop:
+    """The Zhao, Faltinsen & Aarsnes (1996) drop test as digitised: measured
+    velocity, force per metre (measured and nonlinear 2D), and the velocity of a
+    2D body under the measured force."""
+
 def interpolate(position: Any, volume: Any, values: Any, points: Any, h: float,
                 kernel: str = "wendland", method: str = "shepard") -> Tuple[Any, Any]:
     """Kernel interpolation of particle values at points: (values, filling)."""

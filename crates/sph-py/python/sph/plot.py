@@ -12,7 +12,7 @@ from typing import Optional
 
 import numpy as np
 
-from . import Results, read_cp, wedge_cp, wedge_reference
+from . import Results, read_cp, wedge_cp, wedge_reference, zhao1996_drop
 
 
 def _plt():
@@ -150,6 +150,33 @@ def body_history(out_dir, png) -> Path:
     a2.plot(t * 1e3, -vy)
     a2.set_ylabel("downward velocity (m/s)")
     a2.set_xlabel("t (ms)")
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    return Path(png)
+
+
+def drop_history(runs, png) -> Path:
+    """Velocity and vertical force per metre of free-falling wedges against the
+    Zhao, Faltinsen & Aarsnes (1996) drop test. ``runs`` maps a label to an
+    output folder (e.g. one per resolution)."""
+    plt = _plt()
+    z = zhao1996_drop()
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 7), sharex=True)
+    for label, out in runs.items():
+        m = Results(out).motion
+        a1.plot(m["t"] * 1e3, -m["vy"], label=label)
+        a2.plot(m["t"] * 1e3, m["fy"] / 1e3, label=label, lw=0.8)
+    a1.plot(z["t_v"] * 1e3, z["v"], "ks", label="experiment (rig velocity)")
+    a1.plot(z["t_v"] * 1e3, z["v_2d"], "k^--", mfc="none",
+            label="2D body under the measured section force")
+    a1.set_ylabel("downward velocity (m/s)")
+    a1.legend(fontsize=8)
+    a2.plot(z["t_f"] * 1e3, z["f"] / 1e3, "ks", label="experiment (section force / 0.2 m)")
+    a2.plot(z["t_f"] * 1e3, z["f_2d"] / 1e3, "k^--", mfc="none", label="Zhao et al., nonlinear 2D")
+    a2.set_ylabel("vertical force (kN/m)")
+    a2.set_xlabel("t (ms)")
+    a2.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(png, dpi=120)
     plt.close(fig)

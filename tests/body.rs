@@ -1,0 +1,304 @@
+//! Free rigid-body motion: Newton's second law for the body, its coupling to
+//! the water (momentum balance step by step), hydrostatic equilibrium and heave
+//! decay of a floating wedge (cases/wedge_float.toml), and the free-fall drop
+//! test of Zhao, Faltinsen & Aarsnes 1996 (cases/wedge_drop.toml).
+
+mod common;
+
+use sph_core::reference::zhao1996 as zhao;
+use std::path::Path;
+
+/// body.csv as named columns.
+struct Body {
+    cols: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl Body {
+    fn read(dir: &Path) -> Self {
+        let text = std::fs::read_to_string(dir.join("body.csv")).unwrap();
+        let mut lines = text.lines();
+        let cols = lines.next().unwrap().split(',').map(String::from).collect();
+        let rows = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        Body { cols, rows }
+    }
+
+    fn col(&self, name: &str) -> Vec<f64> {
+        let j = self.cols.iter().position(|c| c == name).unwrap();
+        self.rows.iter().map(|r| r[j]).collect()
+    }
+}
+
+fn interp(t: f64, ts: &[f64], ys: &[f64]) -> f64 {
+    let k = ts.partition_point(|&x| x <= t).clamp(1, ts.len() - 1);
+    let s = (t - ts[k - 1]) / (ts[k] - ts[k - 1]);
+    ys[k - 1] + s * (ys[k] - ys[k - 1])
+}
+
+/// Clear of the water, a body free in x, y and rotation moves exactly as
+/// gravity and the external load say: X_c = X_0 + (F_ext/M + g) t^2/2 and
+/// theta = M_ext t^2 / (2 I). Position Verlet is exact for constant forces, so
+/// the tolerance is round-off (1e-9 m, 1e-9 rad).
+#[test]
+fn a_body_clear_of_the_water_falls_as_g_t2_over_2() {
+    let (m, inertia) = (11.085, 0.05);
+    let ext = [2.0, 5.0, 0.1];
+    let case = common::load(
+        "wedge_float.toml",
+        &[
+            "symmetry.enabled=false",
+            "body.keel=[0.8, 0.7]",
+            r#"body.free=["x", "y", "rotation"]"#,
+            "body.inertia=0.05",
+            "body.external_force=[2.0, 5.0, 0.1]",
+            "time.end=0.1",
+            "output.series_every=1",
+        ],
+    );
+    let out = common::run_into("body_air", &case);
+    let b = Body::read(&out);
+    let (t, x, y, theta) = (b.col("t"), b.col("x"), b.col("y"), b.col("theta"));
+    let (fx, fy) = (b.col("fx"), b.col("fy"));
+    assert!(t.len() > 100, "{} rows", t.len());
+    let c0 = case.body.as_ref().unwrap().centre_of_mass();
+    let g = -9.81;
+    let (ax, ay, alpha) = (ext[0] / m, ext[1] / m + g, ext[2] / inertia);
+    for k in 0..t.len() {
+        // The water exerts nothing on a body this far away.
+        assert_eq!((fx[k], fy[k]), (0.0, 0.0), "t = {}", t[k]);
+        let th = 0.5 * alpha * t[k] * t[k];
+        // Centre of mass, then the keel: rotated about it.
+        let cx = 0.8 + c0[0] + 0.5 * ax * t[k] * t[k];
+        let cy = 0.7 + c0[1] + 0.5 * ay * t[k] * t[k];
+        let (s, c) = th.sin_cos();
+        let (rx, ry) = (-c0[0], -c0[1]);
+        let (kx, ky) = (cx + c * rx - s * ry, cy + s * rx + c * ry);
+        assert!((theta[k] - th).abs() < 1e-9, "theta {} vs {th}", theta[k]);
+        assert!((x[k] - kx).abs() < 1e-9, "x {} vs {kx} at {}", x[k], t[k]);
+        assert!((y[k] - ky).abs() < 1e-9, "y {} vs {ky} at {}", y[k], t[k]);
+    }
+    // Sanity of the set-up: it fell 4.7 cm and turned 0.01 rad.
+    assert!((y[0] - y[t.len() - 1] - 0.0466).abs() < 1e-3);
+}
+
+/// Two-way coupling: in the drop test, every step's change of the body's
+/// momentum equals the impulse of the water's force (as written in body.csv)
+/// and its weight: M (V_k - V_{k-1}) = (F_k - M g) dt_k, and the position
+/// advances by the mean of the two velocities (position Verlet). Tolerance:
+/// the csv's printed digits (1e-6 of the force scale).
+#[test]
+fn drop_momentum_balance_holds_at_every_step() {
+    let case = common::load(
+        "wedge_drop.toml",
+        &[
+            "resolution.dx=0.01",
+            "time.end=0.01",
+            "output.series_every=1",
+        ],
+    );
+    let out = common::run_into("body_momentum", &case);
+    let b = Body::read(&out);
+    let (t, y, vy, fy) = (b.col("t"), b.col("y"), b.col("vy"), b.col("fy"));
+    let scale = fy.iter().fold(0.0f64, |a, f| a.max(f.abs()));
+    assert!(scale > 1e4, "the water pushes back: peak {scale} N/m");
+    let g = 9.81;
+    let mut worst: f64 = 0.0;
+    for k in 1..t.len() {
+        let dt = t[k] - t[k - 1];
+        let lhs = zhao::MASS * (vy[k] - vy[k - 1]) / dt;
+        let rhs = fy[k] - zhao::MASS * g;
+        worst = worst.max((lhs - rhs).abs() / scale);
+        let dy = 0.5 * (vy[k] + vy[k - 1]) * dt;
+        assert!((y[k] - y[k - 1] - dy).abs() < 1e-9, "position at {}", t[k]);
+    }
+    println!("momentum balance: worst residual {worst:.2e} of the peak force");
+    assert!(worst < 1e-6, "momentum balance off by {worst:.2e}");
+    // The body did slow down (the water's force exceeds the weight).
+    assert!(-vy[vy.len() - 1] < zhao::SPEED - 0.05);
+}
+
+/// Heave of the floating wedge (cases/wedge_float.toml): keel y over time.
+fn float_run(name: &str, set: &[&str]) -> (Vec<f64>, Vec<f64>) {
+    let case = common::load("wedge_float.toml", set);
+    let out = common::run_into(name, &case);
+    let b = Body::read(&out);
+    (b.col("t"), b.col("y"))
+}
+
+const DRAFT: f64 = 0.08;
+const Y_EQ: f64 = 0.32;
+
+fn mean_between(t: &[f64], y: &[f64], a: f64, b: f64) -> f64 {
+    let v: Vec<f64> = t
+        .iter()
+        .zip(y)
+        .filter(|(t, _)| (a..=b).contains(*t))
+        .map(|(_, y)| *y)
+        .collect();
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// Released at rest at its equilibrium draft (M = rho A), the wedge stays: its
+/// heave stays within 6 % of the draft (measured: 4.5 %, from the start-up of
+/// the lattice next to the inclined faces), and its mean over the last half
+/// second is within 3 % of the draft of the equilibrium (measured: 1.6 %).
+#[test]
+fn a_floating_wedge_at_equilibrium_stays_there() {
+    let (t, y) = float_run("float_eq", &["time.end=1.5"]);
+    let worst = y.iter().fold(0.0f64, |a, y| a.max((y - Y_EQ).abs()));
+    let mean = mean_between(&t, &y, 1.0, 1.5);
+    println!(
+        "floating at equilibrium: max heave {:.2} % of draft, late mean {:+.2} %",
+        100.0 * worst / DRAFT,
+        100.0 * (mean - Y_EQ) / DRAFT
+    );
+    assert!(worst < 0.06 * DRAFT, "heave {worst} m");
+    assert!((mean - Y_EQ).abs() < 0.03 * DRAFT, "mean {mean}");
+}
+
+/// Released 2 cm (a quarter of the draft) too deep, the wedge rises through its
+/// equilibrium, overshoots, and the oscillation decays as it radiates waves.
+/// The equilibrium moves down as the body rises: the water it no longer
+/// displaces lowers the level by (A(d0) - A(d)) / W (3.9 mm here).
+#[test]
+fn a_floating_wedge_released_off_equilibrium_oscillates_and_decays() {
+    let (t, y) = float_run("float_off", &["time.end=1.5", "body.keel=[0.8, 0.30]"]);
+    let tan_b = 30f64.to_radians().tan();
+    let area = |d: f64| d * d / tan_b;
+    let y_eq = Y_EQ - (area(0.1) - area(DRAFT)) / 1.6;
+    let a0 = y_eq - 0.30;
+    // First rise above equilibrium, then the largest overshoot before it turns.
+    let up = t
+        .iter()
+        .zip(&y)
+        .position(|(_, y)| *y > y_eq)
+        .expect("rises through y_eq");
+    let overshoot = y[up..].iter().fold(f64::MIN, |a, y| a.max(*y)) - y_eq;
+    let late: Vec<f64> = t
+        .iter()
+        .zip(&y)
+        .filter(|(t, _)| **t >= 1.0)
+        .map(|(_, y)| *y - y_eq)
+        .collect();
+    let late_amp = late.iter().fold(0.0f64, |a, d| a.max(d.abs()));
+    let mean = mean_between(&t, &y, 1.0, 1.5);
+    println!(
+        "off equilibrium: initial {:.1} mm, overshoot {:.1} mm at {:.2} s, late |dy| <= {:.1} mm, \
+         late mean {:+.1} mm from y_eq",
+        a0 * 1e3,
+        overshoot * 1e3,
+        t[up],
+        late_amp * 1e3,
+        (mean - y_eq) * 1e3
+    );
+    assert!(overshoot > 0.2 * a0, "no overshoot: {overshoot}");
+    assert!(overshoot < a0, "the overshoot grew: {overshoot}");
+    assert!(late_amp < 0.25 * a0, "no decay: {late_amp} m after 1 s");
+    assert!(
+        (mean - y_eq).abs() < 0.03 * DRAFT,
+        "late mean {mean} vs {y_eq}"
+    );
+}
+
+/// The drop test at the case's default resolution (dx = 5 mm) against the
+/// measurements (wedge.md).
+/// - Velocity against the measured one: within 0.1 m/s up to 7.5 ms. Later the
+///   2D model slows more than the 1 m rig (whose ends feel less force than its
+///   middle, where the force was measured): within 0.3 m/s up to 25 ms.
+/// - Velocity against the 2D body under the measured section force per metre
+///   (`zhao1996::velocity_2d_from_measured_force`): within 0.1 m/s up to 25 ms.
+/// - Peak force per metre (1 ms running mean) within 15 % of the measured
+///   25.8 kN/m, between 10 and 17 ms (measured: 14.5 ms).
+#[test]
+fn drop_test_velocity_and_force_match_the_measurements() {
+    let case = common::load("wedge_drop.toml", &["time.end=0.025"]);
+    let out = common::run_into("drop", &case);
+    let b = Body::read(&out);
+    let (t, vy, fy) = (b.col("t"), b.col("vy"), b.col("fy"));
+    let v: Vec<f64> = vy.iter().map(|v| -v).collect();
+    println!("  t ms   V SPH  V meas  err    V 2D   err");
+    let (mut early, mut late, mut vs2d) = (0.0f64, 0.0f64, 0.0f64);
+    for &(tr, vm) in &zhao::VELOCITY {
+        let vs = interp(tr, &t, &v);
+        let v2 = zhao::velocity_2d_from_measured_force(tr, 9.81);
+        println!(
+            "{:6.1} {vs:7.3} {vm:7.3} {:+.3} {v2:7.3} {:+.3}",
+            tr * 1e3,
+            vs - vm,
+            vs - v2
+        );
+        if tr <= 0.0075 {
+            early = early.max((vs - vm).abs());
+        }
+        late = late.max((vs - vm).abs());
+        vs2d = vs2d.max((vs - v2).abs());
+    }
+    // 1 ms running mean of the force.
+    let w = 0.0005;
+    let smooth: Vec<f64> = t
+        .iter()
+        .map(|&tc| mean_between(&t, &fy, tc - w, tc + w))
+        .collect();
+    let (k, peak) =
+        smooth.iter().enumerate().fold(
+            (0, f64::MIN),
+            |a, (k, f)| if *f > a.1 { (k, *f) } else { a },
+        );
+    let measured_peak = 5150.0 / zhao::SECTION;
+    println!(
+        "max |V - V_meas|: {early:.3} m/s to 7.5 ms, {late:.3} to 25 ms; max |V - V_2D| {vs2d:.3}; \
+         peak force {peak:.0} N/m at {:.2} ms (measured {measured_peak:.0} at 14.5 ms)",
+        t[k] * 1e3
+    );
+    assert!(early < 0.1, "early velocity error {early}");
+    assert!(late < 0.3, "velocity error {late}");
+    assert!(vs2d < 0.1, "velocity against the 2D reference {vs2d}");
+    assert!((peak / measured_peak - 1.0).abs() < 0.15, "peak {peak}");
+    assert!((0.010..0.017).contains(&t[k]), "peak at {}", t[k]);
+
+    // Flow separation at the knuckles, from the probes in /body: the inclined
+    // face is wetted up to the knuckle by 13 to 17 ms (Wagner: 15 ms; wedge.md),
+    // and afterwards the water leaves the knuckle instead of climbing the
+    // vertical side: from 18 ms on, under 10 % of the side is wet.
+    let f = hdf5::File::open(out.join("results.h5")).unwrap();
+    let g = f.group("body").unwrap();
+    let read2 = |name: &str| g.dataset(name).unwrap().read_2d::<f64>().unwrap();
+    let (normal, surface) = (read2("probe_normal"), read2("probe_surface"));
+    let ds = g.dataset("probe_ds").unwrap().read_1d::<f64>().unwrap();
+    let valid = g.dataset("probe_valid").unwrap().read_2d::<u8>().unwrap();
+    let times = g.dataset("time").unwrap().read_1d::<f64>().unwrap();
+    let rise = 0.25 * 30f64.to_radians().tan();
+    let on_side: Vec<bool> = (0..ds.len())
+        .map(|j| normal[[j, 0]] > 0.99 && surface[[j, 1]] > rise)
+        .collect();
+    let wet = |k: usize, side: bool| -> f64 {
+        (0..ds.len())
+            .filter(|&j| on_side[j] == side && valid[[k, j]] == 1)
+            .map(|j| ds[j])
+            .sum()
+    };
+    let face_len: f64 = (0..ds.len()).filter(|&j| !on_side[j]).map(|j| ds[j]).sum();
+    let reached = (0..times.len())
+        .find(|&k| wet(k, false) > 0.98 * face_len)
+        .map(|k| times[k])
+        .expect("the face is wetted to the knuckle");
+    let side_wet = (0..times.len())
+        .filter(|&k| times[k] >= 0.018)
+        .map(|k| wet(k, true))
+        .fold(0.0f64, f64::max);
+    println!(
+        "face wetted to the knuckle at {:.2} ms; from 18 ms at most {:.3} m of the 0.15 m side is wet",
+        reached * 1e3,
+        side_wet
+    );
+    assert!(
+        (0.013..0.017).contains(&reached),
+        "knuckle wetted at {reached}"
+    );
+    assert!(
+        side_wet < 0.015,
+        "the flow climbs the side: {side_wet} m wet"
+    );
+}
