@@ -30,6 +30,7 @@ pub fn run_into(name: &str, case: &sph_core::Case) -> PathBuf {
         out: out.clone(),
         threads: None,
         overwrite: true,
+        ..Default::default()
     };
     let s = sph_io::run_case(case, &opts, &mut sph_io::Quiet).unwrap();
     assert_eq!(s.status, "completed", "{}", s.message);

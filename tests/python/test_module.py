@@ -331,3 +331,12 @@ def test_cp_from_results_matches_cp_csv(tmp_path):
     row = body[np.argmin(np.abs(body[:, 0] - last_t))]
     assert abs(row[0] - last_t) < 1e-12
     assert abs(2 * fp[-1, 1] - row[8]) < 1e-6 * max(1.0, abs(row[8]))
+
+
+def test_resume_needs_a_checkpoint(short_run, tmp_path):
+    # A finished run keeps no checkpoint, so resume=True is refused with the reason.
+    out = tmp_path / "r"
+    sph.run(DAM_BREAK, out, overrides=SHORT)
+    assert not (out / "checkpoint.h5").exists()
+    with pytest.raises(RuntimeError, match="no checkpoint.h5"):
+        sph.run(DAM_BREAK, out, overrides=SHORT, resume=True)

@@ -36,6 +36,16 @@ enum Cmd {
         /// Replace a run already in --out.
         #[arg(long)]
         overwrite: bool,
+        /// Continue the interrupted run in --out from its checkpoint (same case
+        /// and --set overrides); the result is bit-identical to an uninterrupted run.
+        #[arg(long)]
+        resume: bool,
+        /// Write a checkpoint every N steps (besides the wall-clock ones).
+        #[arg(long, value_name = "N")]
+        checkpoint_every: Option<u64>,
+        /// Write a checkpoint every S seconds of wall time; 0 turns them off.
+        #[arg(long, value_name = "S", default_value_t = 300.0)]
+        checkpoint_seconds: f64,
     },
     /// Validate a case and print the resolved scene, without running it.
     Check {
@@ -46,10 +56,13 @@ enum Cmd {
 }
 
 /// Progress on a terminal as a bar; otherwise a plain line every few seconds.
+/// SIGINT or SIGTERM asks the run to stop at the next step boundary (with a
+/// checkpoint); a second one ends the program at once.
 struct Reporter {
     bar: Option<indicatif::ProgressBar>,
     last: Instant,
     every: f64,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl Reporter {
@@ -63,10 +76,24 @@ impl Reporter {
             b
         });
         let _ = end;
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let flag = stop.clone();
+        let handler = ctrlc::set_handler(move || {
+            use std::sync::atomic::Ordering;
+            if flag.swap(true, Ordering::SeqCst) {
+                eprintln!("\nsecond interrupt: exiting without a final checkpoint");
+                std::process::exit(130);
+            }
+            eprintln!("\ninterrupt: stopping at the end of this step (checkpoint follows)");
+        });
+        if let Err(e) = handler {
+            eprintln!("warning: cannot catch interrupts ({e}); Ctrl-C will end the run abruptly");
+        }
         Reporter {
             bar,
             last: Instant::now(),
             every: 5.0,
+            stop,
         }
     }
 }
@@ -92,6 +119,10 @@ impl Monitor for Reporter {
             self.last = Instant::now();
             eprintln!("{msg}, ETA {:.0} s", eta(p));
         }
+    }
+
+    fn stop_requested(&mut self) -> bool {
+        self.stop.load(std::sync::atomic::Ordering::SeqCst)
     }
 }
 
@@ -177,15 +208,29 @@ fn main() -> ExitCode {
             set,
             threads,
             overwrite,
+            resume,
+            checkpoint_every,
+            checkpoint_seconds,
         } => (|| -> Result<()> {
             let c = load_case(&case, &set)?;
             for w in c.warnings() {
                 eprintln!("warning: {w}");
             }
+            if !(checkpoint_seconds.is_finite() && checkpoint_seconds >= 0.0) {
+                anyhow::bail!(
+                    "--checkpoint-seconds: must be zero or positive, got {checkpoint_seconds}"
+                );
+            }
+            if checkpoint_every == Some(0) {
+                anyhow::bail!("--checkpoint-every: must be at least 1");
+            }
             let opts = RunOptions {
                 out: out.clone(),
                 threads,
                 overwrite,
+                resume,
+                checkpoint_steps: checkpoint_every,
+                checkpoint_seconds: (checkpoint_seconds > 0.0).then_some(checkpoint_seconds),
             };
             let mut rep = Reporter::new(c.end_time());
             let s = sph_io::run_case(&c, &opts, &mut rep)?;

@@ -7,7 +7,8 @@
 //! /series               time, step, dt, kinetic_energy, max_density_error (one row each)
 //! ```
 //! Particle arrays are ordered by id. The file is flushed after every frame so that
-//! a run that is killed leaves every completed frame readable.
+//! a run that is killed leaves every completed frame readable; `reopen` continues
+//! an interrupted run from its checkpoint.
 
 use hdf5::types::VarLenUnicode;
 use sph_core::Frame;
@@ -82,6 +83,44 @@ impl H5Writer {
             n_series: 0,
             n_frames: 0,
         })
+    }
+
+    /// Open the results.h5 of an interrupted run to continue it: frames from
+    /// `n_frames` on and series rows from `n_series` on (written after the
+    /// checkpoint) are dropped.
+    pub fn reopen(path: &Path, n_frames: usize, n_series: usize) -> hdf5::Result<Self> {
+        let file = hdf5::File::open_rw(path)?;
+        let frames = file.group("frames")?;
+        for name in frames.member_names()? {
+            let k: usize = name
+                .parse()
+                .map_err(|_| hdf5::Error::from(format!("frames/{name}: not a frame")))?;
+            if k >= n_frames {
+                frames.unlink(&name)?;
+            }
+        }
+        if frames.len() as usize != n_frames {
+            return Err(hdf5::Error::from(format!(
+                "holds {} frames, the checkpoint expects {n_frames}",
+                frames.len()
+            )));
+        }
+        let series = file.group("series")?;
+        for name in SERIES {
+            series.dataset(name)?.resize(n_series)?;
+        }
+        file.flush()?;
+        Ok(H5Writer {
+            file,
+            frames,
+            series,
+            n_series,
+            n_frames,
+        })
+    }
+
+    pub fn n_series(&self) -> usize {
+        self.n_series
     }
 
     /// Append rows to the time series.
@@ -217,6 +256,28 @@ impl BodyWriter {
             n_probes: np,
             rows: 0,
         })
+    }
+
+    /// The /body group of a run being continued, cut back to `rows` samples.
+    pub fn reopen(w: &H5Writer, rows: usize) -> hdf5::Result<Self> {
+        let g = w.file.group("body")?;
+        let np = g.attr("n_probes")?.read_scalar::<u64>()? as usize;
+        g.dataset("time")?.resize(rows)?;
+        for name in ["keel", "force"] {
+            g.dataset(name)?.resize((rows, 2))?;
+        }
+        for name in ["probe_pressure", "probe_valid"] {
+            g.dataset(name)?.resize((rows, np))?;
+        }
+        Ok(BodyWriter {
+            group: g,
+            n_probes: np,
+            rows,
+        })
+    }
+
+    pub fn rows(&self) -> usize {
+        self.rows
     }
 
     pub fn append(

@@ -2,6 +2,7 @@
 //! HDF5/XDMF output and the run driver shared by the CLI and the Python module.
 
 pub mod case;
+pub mod checkpoint;
 pub mod h5;
 pub mod runner;
 pub mod xdmf;

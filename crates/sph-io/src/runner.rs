@@ -2,6 +2,7 @@
 //! of an output folder (results.h5, results.xdmf, summary.json).
 
 use crate::case::resolved_toml;
+use crate::checkpoint::{self, Checkpoint, Schedule};
 use crate::h5::{H5Writer, SeriesRow};
 use crate::xdmf::{self, XdmfFrame};
 use serde::Serialize;
@@ -18,6 +19,12 @@ pub struct RunOptions {
     pub threads: Option<usize>,
     /// Replace an existing run in `out`.
     pub overwrite: bool,
+    /// Continue the run in `out` from its checkpoint.
+    pub resume: bool,
+    /// Write a checkpoint every this many steps (and on interruption).
+    pub checkpoint_steps: Option<u64>,
+    /// Write a checkpoint every this many seconds of wall time.
+    pub checkpoint_seconds: Option<f64>,
 }
 
 /// What a monitor sees after each step.
@@ -66,6 +73,8 @@ pub struct Summary {
     pub version: String,
     /// Warnings about the case (see `Case::warnings`).
     pub warnings: Vec<String>,
+    /// The step of the checkpoint this run continued from (`--resume`).
+    pub resumed_from_step: Option<u64>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -78,6 +87,8 @@ pub enum RunError {
     Write { path: String, message: String },
     #[error("threads: {0}")]
     Threads(String),
+    #[error("--resume: {0}")]
+    Resume(String),
 }
 
 fn werr(path: &Path, e: impl std::fmt::Display) -> RunError {
@@ -98,12 +109,28 @@ pub fn prepare_output(opts: &RunOptions) -> Result<(), RunError> {
     if out.exists() && !out.is_dir() {
         return Err(oerr("exists and is not a folder".into()));
     }
+    if opts.resume {
+        if opts.overwrite {
+            return Err(oerr("--resume and --overwrite exclude each other".into()));
+        }
+        for f in ["results.h5", checkpoint::FILE] {
+            if !out.join(f).is_file() {
+                return Err(RunError::Resume(format!(
+                    "{} has no {f} to continue from",
+                    out.display()
+                )));
+            }
+        }
+        return Ok(());
+    }
     if out.join("results.h5").exists() && !opts.overwrite {
         return Err(oerr(
             "already holds a run (results.h5); pass --overwrite to replace it".into(),
         ));
     }
     std::fs::create_dir_all(out).map_err(|e| oerr(format!("cannot create it: {e}")))?;
+    // A fresh run must not leave an older run's checkpoint to be resumed.
+    let _ = std::fs::remove_file(out.join(checkpoint::FILE));
     let probe = out.join(".write-test");
     std::fs::write(&probe, b"").map_err(|e| oerr(format!("is not writable: {e}")))?;
     let _ = std::fs::remove_file(probe);
@@ -131,6 +158,9 @@ pub fn run_case(
     pool.install(|| run_in_pool(case, opts, monitor, pool.current_num_threads()))
 }
 
+/// The text outputs a checkpoint records the size of (truncated back on resume).
+const TEXT_OUTPUTS: [&str; 3] = ["body.csv", "cp.csv", "probes.csv"];
+
 fn run_in_pool(
     case: &Case,
     opts: &RunOptions,
@@ -143,30 +173,72 @@ fn run_in_pool(
     let h5_path = opts.out.join("results.h5");
     let xdmf_path = opts.out.join("results.xdmf");
     let toml_text = resolved_toml(case);
-    let mut w = H5Writer::create(
-        &h5_path,
-        &[
-            ("program", "sph"),
-            ("version", VERSION),
-            ("case", &toml_text),
-        ],
-        &[
-            ("dx", sim.params.dx),
-            ("h", sim.params.h),
-            ("c0", sim.params.eos.c0),
-            ("rho0", sim.params.eos.rho0),
-        ],
-    )
-    .map_err(|e| werr(&h5_path, e))?;
-    let mut body_out = match &sim.body {
-        Some(b) => {
-            Some(BodyOutput::create(&opts.out, &w, case, b).map_err(|e| werr(&opts.out, e))?)
+    let resumed = if opts.resume {
+        let ck = checkpoint::read(&opts.out, &TEXT_OUTPUTS).map_err(RunError::Resume)?;
+        if ck.case != toml_text {
+            return Err(RunError::Resume(format!(
+                "the case (with its --set overrides) differs from the one the run in {} was started with",
+                opts.out.display()
+            )));
         }
+        sim.restore(ck.state.clone())
+            .map_err(|m| RunError::Resume(format!("{}: {m}", opts.out.display())))?;
+        Some(ck)
+    } else {
+        None
+    };
+    let mut w = match &resumed {
+        Some(ck) => H5Writer::reopen(
+            &h5_path,
+            ck.schedule.frame_times.len(),
+            ck.schedule.n_series,
+        ),
+        None => H5Writer::create(
+            &h5_path,
+            &[
+                ("program", "sph"),
+                ("version", VERSION),
+                ("case", &toml_text),
+            ],
+            &[
+                ("dx", sim.params.dx),
+                ("h", sim.params.h),
+                ("c0", sim.params.eos.c0),
+                ("rho0", sim.params.eos.rho0),
+            ],
+        ),
+    }
+    .map_err(|e| werr(&h5_path, e))?;
+    let sizes = resumed.as_ref().map(|ck| ck.schedule.files.clone());
+    let mut body_out = match &sim.body {
+        Some(b) => Some(
+            BodyOutput::create(
+                &opts.out,
+                &w,
+                case,
+                b,
+                resumed
+                    .as_ref()
+                    .map(|ck| (ck.schedule.body_rows, sizes.as_deref().unwrap_or(&[]))),
+            )
+            .map_err(|e| werr(&opts.out, e))?,
+        ),
         None => None,
     };
-    let mut points =
-        PointProbes::create(&opts.out, &case.output.probes).map_err(|e| werr(&opts.out, e))?;
-    let mut index: Vec<XdmfFrame> = Vec::new();
+    let mut points = PointProbes::create(&opts.out, &case.output.probes, sizes.as_deref())
+        .map_err(|e| werr(&opts.out, e))?;
+    let mut index: Vec<XdmfFrame> = resumed.as_ref().map_or(Vec::new(), |ck| {
+        ck.schedule
+            .frame_times
+            .iter()
+            .enumerate()
+            .map(|(k, &time)| XdmfFrame {
+                time,
+                group: H5Writer::frame_name(k),
+                n,
+            })
+            .collect()
+    });
     let write_frame =
         |sim: &Simulation, w: &mut H5Writer, index: &mut Vec<XdmfFrame>| -> Result<(), RunError> {
             let f = sim.frame();
@@ -190,19 +262,73 @@ fn run_in_pool(
     let end = case.end_time();
     let interval = case.frame_interval();
     let every = case.series_every() as u64;
-    let mut rows = vec![row(&sim)];
-    if let Some(p) = &mut points {
-        p.sample(&sim).map_err(|e| werr(&opts.out, e))?;
-    }
-    write_frame(&sim, &mut w, &mut index)?;
-    if let Some(b) = &mut body_out {
-        b.series(&sim).map_err(|e| werr(&opts.out, e))?;
-        b.frame(&sim).map_err(|e| werr(&opts.out, e))?;
-    }
-    let mut next_frame = 1usize;
     let probe_interval = case.probe_interval();
-    let mut next_probe = 1usize;
+    let (mut rows, mut next_frame, mut next_probe, wall_before) = match &resumed {
+        Some(ck) => {
+            let s = &ck.schedule;
+            std::fs::write(&xdmf_path, xdmf::render("results.h5", &index))
+                .map_err(|e| werr(&xdmf_path, e))?;
+            (
+                s.pending.clone(),
+                s.next_frame,
+                s.next_probe,
+                s.wall_seconds,
+            )
+        }
+        None => {
+            let rows = vec![row(&sim)];
+            if let Some(p) = &mut points {
+                p.sample(&sim).map_err(|e| werr(&opts.out, e))?;
+            }
+            write_frame(&sim, &mut w, &mut index)?;
+            if let Some(b) = &mut body_out {
+                b.series(&sim).map_err(|e| werr(&opts.out, e))?;
+                b.frame(&sim).map_err(|e| werr(&opts.out, e))?;
+            }
+            (rows, 1usize, 1usize, 0.0)
+        }
+    };
+    let first_step = sim.step;
     let loop_start = Instant::now();
+    let mut last_checkpoint = (sim.step, Instant::now());
+    // Flush every output and record where each stands, with the solver state.
+    let take_checkpoint = |sim: &Simulation,
+                           w: &H5Writer,
+                           body_out: &mut Option<BodyOutput>,
+                           points: &mut Option<PointProbes>,
+                           rows: &[SeriesRow],
+                           index: &[XdmfFrame],
+                           next: (usize, usize)|
+     -> Result<(), RunError> {
+        w.flush().map_err(|e| werr(&h5_path, e))?;
+        if let Some(b) = body_out.as_mut() {
+            b.flush().map_err(|e| werr(&opts.out, e))?;
+        }
+        if let Some(p) = points.as_mut() {
+            p.flush().map_err(|e| werr(&opts.out, e))?;
+        }
+        let mut files = Vec::new();
+        for name in TEXT_OUTPUTS {
+            if let Ok(m) = std::fs::metadata(opts.out.join(name)) {
+                files.push((name.to_string(), m.len()));
+            }
+        }
+        let ck = Checkpoint {
+            case: toml_text.clone(),
+            state: sim.state(),
+            schedule: Schedule {
+                next_frame: next.0,
+                next_probe: next.1,
+                pending: rows.to_vec(),
+                frame_times: index.iter().map(|f| f.time).collect(),
+                n_series: w.n_series(),
+                body_rows: body_out.as_ref().map_or(0, |b| b.h5.rows()),
+                files,
+                wall_seconds: wall_before + started.elapsed().as_secs_f64(),
+            },
+        };
+        checkpoint::write(&opts.out, &ck).map_err(|e| werr(&opts.out.join(checkpoint::FILE), e))
+    };
     let (mut status, mut message) = ("completed", String::new());
     // Stop when within a relative 1e-9 of the end, so round-off does not add a step.
     while sim.time < end * (1.0 - 1e-12) {
@@ -253,12 +379,32 @@ fn run_in_pool(
             dt: sim.dt,
             particles: n,
             elapsed,
-            rate: sim.step as f64 * n as f64 / elapsed.max(1e-9),
+            rate: (sim.step - first_step) as f64 * n as f64 / elapsed.max(1e-9),
         });
-        if monitor.stop_requested() {
+        let stop = monitor.stop_requested();
+        let due = opts
+            .checkpoint_steps
+            .is_some_and(|k| sim.step - last_checkpoint.0 >= k)
+            || opts
+                .checkpoint_seconds
+                .is_some_and(|s| last_checkpoint.1.elapsed().as_secs_f64() >= s);
+        let done = sim.time >= end * (1.0 - 1e-12);
+        if stop || (due && !done) {
+            take_checkpoint(
+                &sim,
+                &w,
+                &mut body_out,
+                &mut points,
+                &rows,
+                &index,
+                (next_frame, next_probe),
+            )?;
+            last_checkpoint = (sim.step, Instant::now());
+        }
+        if stop {
             status = "interrupted";
             message = format!(
-                "stopped on request at step {} (t = {:.6} s)",
+                "stopped on request at step {} (t = {:.6} s); continue with --resume",
                 sim.step, sim.time
             );
             break;
@@ -269,6 +415,10 @@ fn run_in_pool(
     drop(body_out);
     if let Some(p) = &mut points {
         p.flush().map_err(|e| werr(&opts.out, e))?;
+    }
+    if status == "completed" {
+        // A finished run needs no checkpoint.
+        let _ = std::fs::remove_file(opts.out.join(checkpoint::FILE));
     }
     let loop_secs = loop_start.elapsed().as_secs_f64();
     let summary = Summary {
@@ -281,11 +431,12 @@ fn run_in_pool(
         wall_particles: sim.particles.count(Kind::Wall),
         body_particles: sim.particles.count(Kind::Body),
         frames: w.n_frames,
-        wall_seconds: started.elapsed().as_secs_f64(),
-        particle_steps_per_second: sim.step as f64 * n as f64 / loop_secs.max(1e-9),
+        wall_seconds: wall_before + started.elapsed().as_secs_f64(),
+        particle_steps_per_second: (sim.step - first_step) as f64 * n as f64 / loop_secs.max(1e-9),
         threads,
         version: VERSION.to_string(),
         warnings: case.warnings(),
+        resumed_from_step: resumed.map(|ck| ck.state.step),
     };
     let sj = opts.out.join("summary.json");
     std::fs::write(
@@ -314,28 +465,62 @@ struct CpScale {
     rho0: f64,
 }
 
+/// A text output: created with its header line, or (resuming) the existing
+/// file cut back to the size the checkpoint recorded, to be appended to.
+fn text_output(
+    dir: &Path,
+    name: &str,
+    header: &str,
+    resume: Option<&[(String, u64)]>,
+) -> std::io::Result<std::io::BufWriter<std::fs::File>> {
+    use std::io::{Seek, Write};
+    let path = dir.join(name);
+    match resume {
+        Some(sizes) => {
+            let size = sizes.iter().find(|(n, _)| n == name).map(|(_, s)| *s);
+            let Some(size) = size else {
+                return Err(std::io::Error::other(format!(
+                    "the checkpoint does not record {name}"
+                )));
+            };
+            let mut f = std::fs::OpenOptions::new().write(true).open(&path)?;
+            f.set_len(size)?;
+            f.seek(std::io::SeekFrom::End(0))?;
+            Ok(std::io::BufWriter::new(f))
+        }
+        None => {
+            let mut f = std::io::BufWriter::new(std::fs::File::create(&path)?);
+            writeln!(f, "{header}")?;
+            Ok(f)
+        }
+    }
+}
+
 impl BodyOutput {
+    /// `resume`: the /body rows and the text-file sizes of a checkpoint.
     fn create(
         dir: &Path,
         w: &H5Writer,
         case: &Case,
         b: &sph_core::body::RigidBody,
+        resume: Option<(usize, &[(String, u64)])>,
     ) -> Result<Self, String> {
-        use std::io::Write;
-        let h5 = crate::h5::BodyWriter::create(w, &b.probes).map_err(|e| e.to_string())?;
-        let mut csv = std::io::BufWriter::new(
-            std::fs::File::create(dir.join("body.csv")).map_err(|e| e.to_string())?,
-        );
-        writeln!(
-            csv,
-            "t,x,y,vx,vy,fx,fy,fx_probe,fy_probe,theta,omega,moment"
-        )
+        let h5 = match resume {
+            Some((rows, _)) => crate::h5::BodyWriter::reopen(w, rows),
+            None => crate::h5::BodyWriter::create(w, &b.probes),
+        }
         .map_err(|e| e.to_string())?;
+        let sizes = resume.map(|r| r.1);
+        let csv = text_output(
+            dir,
+            "body.csv",
+            "t,x,y,vx,vy,fx,fy,fx_probe,fy_probe,theta,omega,moment",
+            sizes,
+        )
+        .map_err(|e| format!("body.csv: {e}"))?;
         let cp = if b.config.motion == sph_core::config::MotionKind::Constant {
-            let mut f = std::io::BufWriter::new(
-                std::fs::File::create(dir.join("cp.csv")).map_err(|e| e.to_string())?,
-            );
-            writeln!(f, "t,z_over_vt,cp").map_err(|e| e.to_string())?;
+            let f = text_output(dir, "cp.csv", "t,z_over_vt,cp", sizes)
+                .map_err(|e| format!("cp.csv: {e}"))?;
             let y_free = case.water_top();
             Some((
                 f,
@@ -350,6 +535,14 @@ impl BodyOutput {
             None
         };
         Ok(BodyOutput { h5, csv, cp })
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        use std::io::Write;
+        if let Some((f, _)) = &mut self.cp {
+            f.flush()?;
+        }
+        self.csv.flush()
     }
 
     fn series(&mut self, sim: &Simulation) -> std::io::Result<()> {
@@ -418,14 +611,16 @@ struct PointProbes {
 }
 
 impl PointProbes {
-    fn create(dir: &Path, points: &[[f64; 2]]) -> std::io::Result<Option<Self>> {
-        use std::io::Write;
+    fn create(
+        dir: &Path,
+        points: &[[f64; 2]],
+        resume: Option<&[(String, u64)]>,
+    ) -> std::io::Result<Option<Self>> {
         if points.is_empty() {
             return Ok(None);
         }
-        let mut csv = std::io::BufWriter::new(std::fs::File::create(dir.join("probes.csv"))?);
         let names: Vec<String> = (0..points.len()).map(|i| format!("p{i}")).collect();
-        writeln!(csv, "t,{}", names.join(","))?;
+        let csv = text_output(dir, "probes.csv", &format!("t,{}", names.join(",")), resume)?;
         Ok(Some(PointProbes {
             points: points
                 .iter()

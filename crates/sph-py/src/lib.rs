@@ -69,6 +69,7 @@ fn run_error(e: RunError) -> PyErr {
         }
         RunError::Write { .. } => os_error(std::io::ErrorKind::Other, e.to_string()),
         RunError::Threads(_) => PyRuntimeError::new_err(e.to_string()),
+        RunError::Resume(_) => PyRuntimeError::new_err(e.to_string().replace("--resume", "resume")),
     }
 }
 
@@ -196,7 +197,8 @@ impl Monitor for StopFlag<'_> {
 /// "unstable". The GIL is released while the case runs; KeyboardInterrupt stops it
 /// after the current step (status "interrupted" in summary.json) and is then raised.
 #[pyfunction]
-#[pyo3(signature = (case_path, out, overrides=None, threads=None, overwrite=false))]
+#[pyo3(signature = (case_path, out, overrides=None, threads=None, overwrite=false, resume=false, checkpoint_steps=None))]
+#[allow(clippy::too_many_arguments)]
 fn run<'py>(
     py: Python<'py>,
     case_path: PathBuf,
@@ -204,6 +206,8 @@ fn run<'py>(
     overrides: Option<&Bound<'py, PyAny>>,
     threads: Option<usize>,
     overwrite: bool,
+    resume: bool,
+    checkpoint_steps: Option<u64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     if threads == Some(0) {
         return Err(PyValueError::new_err("threads must be at least 1"));
@@ -211,10 +215,16 @@ fn run<'py>(
     let overrides = override_strings(overrides)?;
     let case = load(&case_path, &overrides)?;
     warn_case(py, &case_path, &case)?;
+    if checkpoint_steps == Some(0) {
+        return Err(PyValueError::new_err("checkpoint_steps must be at least 1"));
+    }
     let opts = RunOptions {
         out,
         threads,
         overwrite,
+        resume,
+        checkpoint_steps,
+        checkpoint_seconds: Some(300.0),
     };
     let stop = AtomicBool::new(false);
     let mut interrupt: Option<PyErr> = None;

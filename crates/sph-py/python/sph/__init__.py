@@ -56,6 +56,8 @@ def run(
     overrides: Overrides = None,
     threads: Optional[int] = None,
     overwrite: bool = False,
+    resume: bool = False,
+    checkpoint_steps: Optional[int] = None,
 ) -> "Results":
     """Run a case file and return its :class:`Results`.
 
@@ -74,6 +76,13 @@ def run(
         Worker threads; default all cores.
     overwrite:
         Replace a run already in ``out``.
+    resume:
+        Continue the interrupted run in ``out`` from its checkpoint
+        (``checkpoint.h5``; same case and overrides), bit-identical to an
+        uninterrupted run.
+    checkpoint_steps:
+        Write a checkpoint every this many steps; one is also written every
+        300 s of wall time and when the run is interrupted.
 
     Settings that are valid but likely to spoil the result (see ``check()``'s
     ``"warnings"``) are issued as UserWarnings before the run starts.
@@ -87,7 +96,7 @@ def run(
     OSError for files that cannot be read or written, RuntimeError otherwise.
     """
     summary = _core.run(
-        os.fspath(case_path), os.fspath(out), overrides, threads, overwrite
+        os.fspath(case_path), os.fspath(out), overrides, threads, overwrite, resume, checkpoint_steps
     )
     if summary.get("status") == "unstable":
         warnings.warn(

@@ -28,7 +28,7 @@ class Summary(TypedDict):
     threads: int
     version: str
     warnings: List[str]
-
+    resumed_from_step: Optional[int]
 class DtLimits(TypedDict):
     acoustic: float
     force: float
@@ -64,6 +64,8 @@ def run(
     overrides: _Overrides = None,
     threads: Optional[int] = None,
     overwrite: bool = False,
+    resume: bool = False,
+    checkpoint_steps: Optional[int] = None,
 ) -> Summary:
     """Run a case, writing results.h5, results.xdmf and summary.json into `out`;
     returns the summary. The case's warnings are issued as UserWarnings first.

@@ -1,0 +1,321 @@
+//! Checkpoints and restart: a run stopped (by request, by SIGINT, or killed
+//! with SIGKILL) and continued with `--resume` writes exactly the bits an
+//! uninterrupted run writes, and a killed run leaves every completed frame
+//! readable.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Stops the run once it has taken `at` steps.
+struct StopAt(u64);
+impl sph_io::Monitor for StopAt {
+    fn progress(&mut self, p: &sph_io::Progress) {
+        if p.step >= self.0 {
+            self.0 = 0;
+        }
+    }
+    fn stop_requested(&mut self) -> bool {
+        self.0 == 0
+    }
+}
+
+fn opts(out: &Path) -> sph_io::RunOptions {
+    sph_io::RunOptions {
+        out: out.to_path_buf(),
+        overwrite: true,
+        ..Default::default()
+    }
+}
+
+/// Every dataset of results.h5 (frames, series, body), as raw bytes, by path.
+fn h5_contents(path: &Path) -> Vec<(String, Vec<u8>)> {
+    fn walk(g: &hdf5::Group, prefix: &str, out: &mut Vec<(String, Vec<u8>)>) {
+        let mut names = g.member_names().unwrap();
+        names.sort();
+        for name in names {
+            let full = format!("{prefix}/{name}");
+            if let Ok(sub) = g.group(&name) {
+                for a in sub.attr_names().unwrap() {
+                    let v = sub
+                        .attr(&a)
+                        .unwrap()
+                        .read_raw::<f64>()
+                        .map(|v| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>());
+                    if let Ok(v) = v {
+                        out.push((format!("{full}@{a}"), v));
+                    }
+                }
+                walk(&sub, &full, out);
+            } else {
+                let ds = g.dataset(&name).unwrap();
+                let bytes = match ds.dtype().unwrap().size() {
+                    1 => ds.read_raw::<u8>().unwrap(),
+                    4 => ds
+                        .read_raw::<u32>()
+                        .unwrap()
+                        .iter()
+                        .flat_map(|x| x.to_le_bytes())
+                        .collect(),
+                    _ => ds
+                        .read_raw::<f64>()
+                        .unwrap()
+                        .iter()
+                        .flat_map(|x| x.to_le_bytes())
+                        .collect(),
+                };
+                out.push((full, bytes));
+            }
+        }
+    }
+    let f = hdf5::File::open(path).unwrap();
+    let mut out = Vec::new();
+    walk(&f, "", &mut out);
+    out
+}
+
+/// The outputs two runs must agree on, bit for bit.
+fn assert_same_outputs(a: &Path, b: &Path) {
+    let (ha, hb) = (
+        h5_contents(&a.join("results.h5")),
+        h5_contents(&b.join("results.h5")),
+    );
+    assert_eq!(
+        ha.iter().map(|x| &x.0).collect::<Vec<_>>(),
+        hb.iter().map(|x| &x.0).collect::<Vec<_>>(),
+        "different datasets"
+    );
+    for ((name, x), (_, y)) in ha.iter().zip(&hb) {
+        assert!(x == y, "{name} differs");
+    }
+    for f in ["body.csv", "cp.csv", "probes.csv", "results.xdmf"] {
+        let (pa, pb) = (a.join(f), b.join(f));
+        if pa.exists() || pb.exists() {
+            assert_eq!(
+                std::fs::read(&pa).unwrap(),
+                std::fs::read(&pb).unwrap(),
+                "{f} differs"
+            );
+        }
+    }
+    assert!(
+        !b.join("checkpoint.h5").exists(),
+        "a finished run keeps no checkpoint"
+    );
+}
+
+/// Stop at `stop_at` steps (with a checkpoint), resume, and compare with an
+/// uninterrupted run.
+fn stop_and_resume(name: &str, case: &sph_core::Case, stop_at: u64) {
+    let whole = common::scratch(&format!("{name}_whole"));
+    let s = sph_io::run_case(case, &opts(&whole), &mut sph_io::Quiet).unwrap();
+    assert_eq!(s.status, "completed");
+    assert!(s.steps > stop_at + 10, "{} steps only", s.steps);
+
+    let parts = common::scratch(&format!("{name}_parts"));
+    let s1 = sph_io::run_case(case, &opts(&parts), &mut StopAt(stop_at)).unwrap();
+    assert_eq!(s1.status, "interrupted", "{}", s1.message);
+    assert_eq!(s1.steps, stop_at);
+    assert!(parts.join("checkpoint.h5").exists());
+    let mut o = opts(&parts);
+    o.overwrite = false;
+    o.resume = true;
+    let s2 = sph_io::run_case(case, &o, &mut sph_io::Quiet).unwrap();
+    assert_eq!(s2.status, "completed", "{}", s2.message);
+    assert_eq!(s2.steps, s.steps);
+    assert_eq!(s2.resumed_from_step, Some(stop_at));
+    assert_same_outputs(&whole, &parts);
+}
+
+#[test]
+fn a_resumed_dam_break_is_bit_identical() {
+    let case = common::load(
+        "dam_break.toml",
+        &[
+            "resolution.dx=0.05",
+            "time.end=0.2",
+            "output.frame_interval=0.05",
+            "output.probes=[[1.0, 0.1]]",
+        ],
+    );
+    // Stop between two frames, with series rows pending.
+    stop_and_resume("restart_db", &case, 37);
+}
+
+#[test]
+fn a_resumed_wedge_entry_is_bit_identical() {
+    let case = common::load(
+        "wedge.toml",
+        &[
+            "resolution.dx=0.01",
+            "sea.width=0.8",
+            "sea.depth=0.4",
+            "time.end=0.004",
+        ],
+    );
+    stop_and_resume("restart_wedge", &case, 53);
+}
+
+#[test]
+fn a_resumed_free_drop_is_bit_identical() {
+    let case = common::load(
+        "wedge_drop.toml",
+        &[
+            "resolution.dx=0.02",
+            "sea.width=1.0",
+            "sea.depth=0.5",
+            "time.end=0.004",
+        ],
+    );
+    stop_and_resume("restart_drop", &case, 41);
+}
+
+#[test]
+fn resume_refuses_a_different_case_and_a_finished_run() {
+    let case = common::load("dam_break.toml", &["resolution.dx=0.1", "time.end=0.05"]);
+    let out = common::scratch("restart_refuse");
+    let s = sph_io::run_case(&case, &opts(&out), &mut StopAt(5)).unwrap();
+    assert_eq!(s.status, "interrupted");
+    let other = common::load("dam_break.toml", &["resolution.dx=0.1", "time.end=0.06"]);
+    let mut o = opts(&out);
+    o.overwrite = false;
+    o.resume = true;
+    let e = sph_io::run_case(&other, &o, &mut sph_io::Quiet)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--resume") && e.contains("differs"), "{e}");
+    let s = sph_io::run_case(&case, &o, &mut sph_io::Quiet).unwrap();
+    assert_eq!(s.status, "completed");
+    let e = sph_io::run_case(&case, &o, &mut sph_io::Quiet)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no checkpoint.h5"), "{e}");
+}
+
+fn sph_cmd(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sph"));
+    c.args(args)
+        .current_dir(common::root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    c
+}
+
+const CLI_CASE: [&str; 6] = [
+    "--set",
+    "resolution.dx=0.02",
+    "--set",
+    "time.end=0.5",
+    "--set",
+    "output.frame_interval=0.02",
+];
+
+fn cli_run(out: &Path, extra: &[&str]) -> std::process::Child {
+    let o = out.display().to_string();
+    let mut args = vec!["run", "cases/dam_break.toml", "--out", o.as_str()];
+    args.extend(CLI_CASE);
+    args.extend(extra);
+    sph_cmd(&args).spawn().unwrap()
+}
+
+/// Wait until the run in `out` has a checkpoint and at least `frames` frames.
+fn wait_for_progress(child: &mut std::process::Child, out: &Path, frames: usize) {
+    let start = Instant::now();
+    loop {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it could be stopped"
+        );
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no checkpoint after 120 s"
+        );
+        if out.join("checkpoint.h5").exists() {
+            let xdmf = std::fs::read_to_string(out.join("results.xdmf")).unwrap_or_default();
+            if xdmf.matches("<Time ").count() >= frames {
+                return;
+            }
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn reference_run() -> PathBuf {
+    let whole = common::scratch("restart_cli_whole");
+    let st = cli_run(&whole, &[]).wait().unwrap();
+    assert!(st.success());
+    whole
+}
+
+fn resume_cli(out: &Path) {
+    let o = out.display().to_string();
+    let mut args = vec![
+        "run",
+        "cases/dam_break.toml",
+        "--out",
+        o.as_str(),
+        "--resume",
+    ];
+    args.extend(CLI_CASE);
+    let r = sph_cmd(&args).output().unwrap();
+    assert!(
+        r.status.success(),
+        "resume failed: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+}
+
+fn signal(child: &std::process::Child, sig: &str) {
+    let st = Command::new("kill")
+        .args([sig, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(st.success());
+}
+
+/// SIGKILL at an arbitrary moment (after the first checkpoint): every frame
+/// already written reads back, and --resume finishes the run with the bits of
+/// an uninterrupted one.
+#[test]
+fn a_killed_run_keeps_its_frames_and_resumes_bit_identically() {
+    let whole = reference_run();
+    let out = common::scratch("restart_cli_killed");
+    let mut child = cli_run(&out, &["--checkpoint-every", "50"]);
+    wait_for_progress(&mut child, &out, 4);
+    signal(&child, "-KILL");
+    child.wait().unwrap();
+    // Whatever the moment of the kill, the frames on disk read back.
+    let f = hdf5::File::open(out.join("results.h5")).expect("results.h5 opens after SIGKILL");
+    let frames = f.group("frames").unwrap();
+    let n = frames.len();
+    assert!(n >= 4, "{n} frames");
+    for name in frames.member_names().unwrap() {
+        let pos = frames.dataset(&format!("{name}/position")).unwrap();
+        assert!(pos.read_raw::<f64>().unwrap().iter().all(|x| x.is_finite()));
+    }
+    drop(frames);
+    drop(f);
+    resume_cli(&out);
+    assert_same_outputs(&whole, &out);
+}
+
+/// SIGINT stops at the next step boundary with a final checkpoint, a clean
+/// file and status "interrupted"; --resume finishes bit-identically.
+#[test]
+fn sigint_stops_cleanly_with_a_checkpoint() {
+    let whole = reference_run();
+    let out = common::scratch("restart_cli_sigint");
+    let mut child = cli_run(&out, &["--checkpoint-every", "50"]);
+    wait_for_progress(&mut child, &out, 3);
+    signal(&child, "-INT");
+    let r = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(!r.status.success());
+    assert!(err.contains("--resume"), "{err}");
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"interrupted\""), "{summary}");
+    resume_cli(&out);
+    assert_same_outputs(&whole, &out);
+}
