@@ -160,6 +160,11 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
             "damping[1].side",
         ),
         (
+            "density band not around 1",
+            "physics.density_band=[1.1, 2.0]",
+            "physics.density_band",
+        ),
+        (
             "pulse of zero width",
             r#"pulse={shape="plane",center=[0.5,0.25],amplitude=1,width=0}"#,
             "pulse.width",
@@ -284,26 +289,54 @@ fn bad_input_is_refused_with_the_key_named_and_nothing_written() {
 /// The same steps on one thread and on two give identical bits.
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
-    let run = |threads: usize| {
+    let run = |threads: usize, case: &sph_core::Case, steps: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
         pool.install(|| {
-            let case = common::load("dam_break.toml", &["resolution.dx=0.05"]);
-            let mut sim = Simulation::new(&case).unwrap();
-            for _ in 0..300 {
+            let mut sim = Simulation::new(case).unwrap();
+            for _ in 0..steps {
                 sim.step().unwrap();
             }
-            (sim.frame(), sim.kinetic_energy(), sim.dt)
+            let body = sim.body.as_ref().map(|b| (b.keel, b.kin));
+            (
+                sim.frame(),
+                sim.kinetic_energy(),
+                sim.dt,
+                sim.body_force,
+                body,
+            )
         })
     };
-    let (f1, e1, d1) = run(1);
-    let (f2, e2, d2) = run(2);
-    assert!(f1.time > 0.0);
-    assert_eq!(f1, f2);
-    assert_eq!(e1.to_bits(), e2.to_bits());
-    assert_eq!(d1.to_bits(), d2.to_bits());
+    // The dam break for 300 steps, and every shipped case (at its own
+    // resolution) for 40: identical bits on 1, 2 and 3 threads.
+    let mut cases = vec![(
+        "dam_break.toml, dx 0.05".to_string(),
+        common::load("dam_break.toml", &["resolution.dx=0.05"]),
+        300,
+    )];
+    for entry in std::fs::read_dir(common::root().join("cases")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let name = path.file_name().unwrap().to_string_lossy().to_string();
+            cases.push((name.clone(), common::load(&name, &[]), 40));
+        }
+    }
+    assert!(cases.len() >= 7, "{} cases", cases.len());
+    for (name, case, steps) in &cases {
+        let a = run(1, case, *steps);
+        assert!(a.0.time > 0.0);
+        for threads in [2, 3] {
+            let b = run(threads, case, *steps);
+            assert!(a.0 == b.0, "{name}: frames differ on {threads} threads");
+            assert_eq!(a.1.to_bits(), b.1.to_bits(), "{name}: kinetic energy");
+            assert_eq!(a.2.to_bits(), b.2.to_bits(), "{name}: dt");
+            assert_eq!(a.3, b.3, "{name}: body force");
+            assert_eq!(a.4, b.4, "{name}: body motion");
+        }
+        println!("{name}: {steps} steps, bit-identical on 1, 2 and 3 threads");
+    }
 }
 
 #[test]
@@ -469,4 +502,81 @@ fn an_unstable_run_stops_with_a_diagnosis() {
             "frame {name} holds the bad state"
         );
     }
+}
+
+/// Water thrown at a wall at 6 m/s with the simpler wall model (DBC) and a
+/// sound speed only 3.3 x the impact speed: a particle goes through the wall.
+/// The run stops within a few steps of it, naming the particle, and its last
+/// frame is the last good state (flagged `last_good_state`), with every fluid
+/// particle still inside the tank.
+#[test]
+fn a_particle_through_a_wall_stops_the_run_on_its_last_good_state() {
+    let out = common::scratch("through_wall");
+    let o = out.display().to_string();
+    let r = sph(&[
+        "run",
+        "cases/hydrostatic.toml",
+        "--out",
+        &o,
+        "--set",
+        "physics.wall_model=dbc",
+        "--set",
+        "water=[{x=[0.0,1.0],y=[0.0,0.5],velocity=[-6.0,0.0]}]",
+        "--set",
+        "fluid.c0=20",
+        "--set",
+        "time.end=0.3",
+    ]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    let msg = err.lines().last().unwrap_or_default();
+    println!("{msg}");
+    assert!(!r.status.success());
+    assert!(
+        msg.contains("through a wall") && msg.contains("id "),
+        "{msg}"
+    );
+    assert!(msg.contains("last good state"), "{msg}");
+    let f = hdf5::File::open(out.join("results.h5")).unwrap();
+    let frames = f.group("frames").unwrap();
+    let mut names = frames.member_names().unwrap();
+    names.sort();
+    let last = frames.group(names.last().unwrap()).unwrap();
+    assert_eq!(
+        last.attr("last_good_state")
+            .unwrap()
+            .read_scalar::<u8>()
+            .unwrap(),
+        1
+    );
+    let t_last: f64 = last.attr("time").unwrap().read_scalar().unwrap();
+    assert!(t_last > 0.0 && t_last < 0.3);
+    let pos = last.dataset("position").unwrap().read_2d::<f64>().unwrap();
+    let kind = last.dataset("kind").unwrap().read_1d::<u8>().unwrap();
+    let case = common::load("hydrostatic.toml", &[]);
+    let bounds = sph_core::params::Params::from_case(&case).bounds;
+    for (k, p) in kind.iter().zip(pos.rows()) {
+        if *k == 0 {
+            let x = sph_core::Vec2::new(p[0], p[1]);
+            assert!(bounds.contains(&x), "{x:?} outside");
+        }
+    }
+}
+
+/// A case too big for the machine is refused before anything is written, with
+/// the spacing named: checked against a stated amount of memory (1 GB), and the
+/// estimate that decides it within 5 % of the particles actually made.
+#[test]
+fn a_case_too_big_for_memory_is_refused() {
+    let case = common::load("dam_break.toml", &["resolution.dx=0.005"]);
+    let made = sph_core::scene::build_particles(&case).len() as f64;
+    let est = case.estimated_particles();
+    assert!((est / made - 1.0).abs() < 0.05, "estimate {est} vs {made}");
+    let fine = common::load("dam_break.toml", &["resolution.dx=0.0005"]);
+    let e = sph_io::runner::check_memory(&fine, Some(1 << 30))
+        .unwrap_err()
+        .to_string();
+    println!("{e}");
+    assert!(e.starts_with("resolution.dx:") && e.contains("GB"), "{e}");
+    assert!(sph_io::runner::check_memory(&case, Some(1 << 30)).is_ok());
+    assert!(sph_io::runner::available_memory().is_some_and(|m| m > 0));
 }

@@ -175,6 +175,14 @@ pub struct Physics {
     pub wall_model: WallModel,
     #[serde(default)]
     pub wall_slip: WallSlip,
+    /// Fluid density band [lo, hi] (x rho0) outside which the run is stopped
+    /// as unstable.
+    #[serde(default = "default_density_band")]
+    pub density_band: [f64; 2],
+}
+
+fn default_density_band() -> [f64; 2] {
+    [0.5, 2.0]
 }
 
 fn default_gravity() -> [f64; 2] {
@@ -199,6 +207,7 @@ impl Default for Physics {
             delta: default_delta(),
             wall_model: WallModel::default(),
             wall_slip: WallSlip::default(),
+            density_band: default_density_band(),
         }
     }
 }
@@ -707,6 +716,13 @@ impl Case {
         let dx = self.resolution.dx;
         positive("resolution.dx", dx)?;
         positive("resolution.h_over_dx", self.resolution.h_over_dx)?;
+        let [lo, hi] = self.physics.density_band;
+        if !(lo > 0.0 && lo < 1.0 && hi > 1.0 && hi.is_finite()) {
+            return Err(CaseError::new(
+                "physics.density_band",
+                format!("must be [lo, hi] with 0 < lo < 1 < hi, got [{lo}, {hi}]"),
+            ));
+        }
         if !(0.5..=3.0).contains(&self.resolution.h_over_dx) {
             return Err(CaseError::new(
                 "resolution.h_over_dx",
@@ -988,6 +1004,22 @@ impl Case {
         self.tank()
             .layers
             .unwrap_or_else(|| (2.0 * self.resolution.h_over_dx - 1e-9).ceil() as usize)
+    }
+
+    /// Particles the scene will have, estimated from the water's area and the
+    /// walls' length before any is made (within a few per cent).
+    pub fn estimated_particles(&self) -> f64 {
+        let dx = self.resolution.dx;
+        let water: f64 = self
+            .water
+            .iter()
+            .map(|w| (w.x[1] - w.x[0]) * (w.y[1] - w.y[0]))
+            .sum::<f64>()
+            / (dx * dx);
+        let walls = self.tank.as_ref().map_or(0.0, |t| {
+            2.0 * (t.width + t.height) / dx * self.wall_layers() as f64
+        });
+        water + walls
     }
 
     /// Layers of body particles: given, or enough to fill the kernel support.

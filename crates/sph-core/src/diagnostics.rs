@@ -97,6 +97,7 @@ pub fn check_state(
     p: &Particles,
     rho0: f64,
     band: (f64, f64),
+    bounds: &crate::params::Bounds,
     step: u64,
     time: f64,
 ) -> Result<(), Instability> {
@@ -138,5 +139,11 @@ pub fn check_state(
             let r = p.rho[i] / rho0;
             (p.kind[i] == Kind::Fluid && !(band.0..=band.1).contains(&r)).then_some(p.rho[i])
         },
+    )?;
+    // A fluid particle past the middle of a wall (or across the symmetry plane)
+    // has gone through it; the value reported is its speed.
+    report(
+        "fluid particle through a wall or out of the tank (value: its speed)",
+        &|i| (p.kind[i] == Kind::Fluid && !bounds.contains(&p.pos[i])).then(|| p.vel[i].norm()),
     )
 }

@@ -32,6 +32,55 @@ pub struct Params {
     pub water_top: f64,
     /// Symmetry plane, if the case models half the scene.
     pub mirror: Option<crate::cells::Mirror>,
+    /// Fluid density band (x rho0) outside which the run is unstable.
+    pub density_band: (f64, f64),
+    /// Where fluid may be: a particle outside has gone through a wall or out of
+    /// the tank.
+    pub bounds: Bounds,
+}
+
+/// The region fluid particles may occupy: the tank, with half the wall
+/// thickness of slack at each wall (a particle past the middle of a wall has
+/// gone through it) and no limit above an open top. With a symmetry plane, at
+/// most one spacing on its far side.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    pub x: (f64, f64),
+    pub y: (f64, f64),
+}
+
+impl Bounds {
+    fn of(case: &Case) -> Self {
+        use crate::config::Side;
+        let t = case.tank();
+        let slack = 0.5 * case.wall_layers() as f64 * case.resolution.dx;
+        let big = f64::INFINITY;
+        let has = |s: Side| t.walls.contains(&s);
+        let mut x = (
+            if has(Side::Left) { -slack } else { -big },
+            if has(Side::Right) {
+                t.width + slack
+            } else {
+                big
+            },
+        );
+        if let Some(x0) = case.symmetry_plane() {
+            x.0 = x.0.max(x0 - case.resolution.dx);
+        }
+        let y = (
+            if has(Side::Bottom) { -slack } else { -big },
+            if has(Side::Top) {
+                t.height + slack
+            } else {
+                big
+            },
+        );
+        Bounds { x, y }
+    }
+
+    pub fn contains(&self, p: &Vec2) -> bool {
+        p.x >= self.x.0 && p.x <= self.x.1 && p.y >= self.y.0 && p.y <= self.y.1
+    }
 }
 
 impl Params {
@@ -70,6 +119,8 @@ impl Params {
             damping: crate::damping::zones(case),
             water_top: case.water_top(),
             mirror: case.symmetry_plane().map(|x0| crate::cells::Mirror { x0 }),
+            density_band: (p.density_band[0], p.density_band[1]),
+            bounds: Bounds::of(case),
         }
     }
 }

@@ -26,9 +26,6 @@ use crate::timestep::StepLimits;
 use crate::walls::{self, WallState};
 use rayon::prelude::*;
 
-/// Density band outside which the run is declared unstable (x rho0).
-pub const DENSITY_BAND: (f64, f64) = (0.5, 2.0);
-
 pub struct Simulation {
     pub params: Params,
     pub particles: Particles,
@@ -261,7 +258,8 @@ impl Simulation {
         diagnostics::check_state(
             &self.particles,
             self.params.eos.rho0,
-            DENSITY_BAND,
+            self.params.density_band,
+            &self.params.bounds,
             step,
             time,
         )
@@ -430,6 +428,29 @@ impl Simulation {
             body_force: self.body_force,
             body_moment: self.body_moment,
         }
+    }
+
+    /// Copy the state into `s`, reusing its buffers (cheap enough to do every
+    /// few steps, to keep the last good state of a run).
+    pub fn save_state_into(&self, s: &mut State) {
+        let (p, q) = (&self.particles, &mut s.particles);
+        q.pos.clone_from(&p.pos);
+        q.vel.clone_from(&p.vel);
+        q.rho.clone_from(&p.rho);
+        q.mass.clone_from(&p.mass);
+        q.kind.clone_from(&p.kind);
+        q.id.clone_from(&p.id);
+        q.acc.clone_from(&p.acc);
+        q.drho.clone_from(&p.drho);
+        q.xsph.clone_from(&p.xsph);
+        s.pressure.clone_from(&self.pressure);
+        s.time = self.time;
+        s.step = self.step;
+        s.dt = self.dt;
+        s.limits = self.limits;
+        s.body = self.body.as_ref().map(|b| (b.keel, b.theta, b.kin));
+        s.body_force = self.body_force;
+        s.body_moment = self.body_moment;
     }
 
     /// Continue from a saved state of the same scene; refuses one whose

@@ -156,6 +156,17 @@ impl H5Writer {
         format!("{k:06}")
     }
 
+    /// Mark the last frame as the last good state of a run that went unstable.
+    pub fn mark_last_good(&mut self) -> hdf5::Result<()> {
+        let g = self
+            .frames
+            .group(&Self::frame_name(self.n_frames.saturating_sub(1)))?;
+        g.new_attr::<u8>()
+            .create("last_good_state")?
+            .write_scalar(&1u8)?;
+        self.file.flush()
+    }
+
     pub fn write_frame(&mut self, f: &Frame) -> hdf5::Result<()> {
         let g = self.frames.create_group(&Self::frame_name(self.n_frames))?;
         g.new_attr::<f64>().create("time")?.write_scalar(&f.time)?;

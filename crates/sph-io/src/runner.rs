@@ -154,8 +154,40 @@ pub fn run_case(
     let pool = builder
         .build()
         .map_err(|e| RunError::Threads(e.to_string()))?;
+    check_memory(case, available_memory())?;
     prepare_output(opts)?;
     pool.install(|| run_in_pool(case, opts, monitor, pool.current_num_threads()))
+}
+
+/// The memory this machine has available (bytes), from /proc/meminfo; None
+/// where that cannot be read.
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Refuse to start a case whose solver state alone would not fit in the
+/// available memory, rather than failing (or swapping) late.
+pub fn check_memory(case: &Case, available: Option<u64>) -> Result<(), RunError> {
+    let Some(avail) = available else {
+        return Ok(());
+    };
+    let n = case.estimated_particles();
+    let need = n * sph_core::scene::BYTES_PER_PARTICLE as f64;
+    if need > avail as f64 {
+        return Err(RunError::Case(sph_core::CaseError::new(
+            "resolution.dx",
+            format!(
+                "{} makes about {n:.2e} particles, which need about {:.1} GB; this machine has {:.1} GB available",
+                case.resolution.dx,
+                need / 1e9,
+                avail as f64 / 1e9
+            ),
+        )));
+    }
+    Ok(())
 }
 
 /// The text outputs a checkpoint records the size of (truncated back on resume).
@@ -289,6 +321,9 @@ fn run_in_pool(
         }
     };
     let first_step = sim.step;
+    // The state at the last series row: written as a final frame if the run
+    // goes unstable, so the folder ends on the last good state.
+    let mut last_good = sim.state();
     let loop_start = Instant::now();
     let mut last_checkpoint = (sim.step, Instant::now());
     // Flush every output and record where each stands, with the solver state.
@@ -346,10 +381,21 @@ fn run_in_pool(
         if let Err(e) = sim.step() {
             status = "unstable";
             message = e.to_string();
+            let written = index.last().map_or(f64::MIN, |f| f.time);
+            if last_good.time > written {
+                sim.restore(last_good.clone()).expect("a state of this run");
+                write_frame(&sim, &mut w, &mut index)?;
+            }
+            w.mark_last_good().map_err(|e| werr(&h5_path, e))?;
+            message.push_str(&format!(
+                "; the last frame is the last good state (step {}, t = {:.6e} s)",
+                last_good.step, last_good.time
+            ));
             break;
         }
         let at_frame = sim.time >= t_frame * (1.0 - 1e-12);
         if sim.step % every == 0 || at_frame {
+            sim.save_state_into(&mut last_good);
             rows.push(row(&sim));
             if let Some(b) = &mut body_out {
                 b.series(&sim).map_err(|e| werr(&opts.out, e))?;
