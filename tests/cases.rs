@@ -580,3 +580,117 @@ fn a_case_too_big_for_memory_is_refused() {
     assert!(sph_io::runner::check_memory(&case, Some(1 << 30)).is_ok());
     assert!(sph_io::runner::available_memory().is_some_and(|m| m > 0));
 }
+
+/// A bounded mutation fuzz of the case reader on stable Rust (the cargo-fuzz
+/// target in fuzz/ does the same with coverage guidance, on nightly): 6,000
+/// mutants of the shipped cases (byte flips, cuts, duplications, and tokens
+/// such as nan, -1, 1e308, brackets and quotes spliced in, with a fixed seed)
+/// go through parse, overrides, resolve and validate; none may panic, and every
+/// refusal is one line. Mutants that are accepted and small are also built and
+/// stepped twice, which must not panic either.
+#[test]
+fn mutated_cases_never_panic() {
+    const TOKENS: [&str; 16] = [
+        "nan",
+        "-1",
+        "0",
+        "1e308",
+        "-inf",
+        "[",
+        "]",
+        "{",
+        "}",
+        "=",
+        "\"",
+        "\n[body]\n",
+        "\n[[damping]]\nside=\"top\"\n",
+        "dx = 1e-9",
+        "true",
+        "[0.0, 0.0]",
+    ];
+    let mut texts = Vec::new();
+    for entry in std::fs::read_dir(common::root().join("cases")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            texts.push(std::fs::read(&path).unwrap());
+        }
+    }
+    // xorshift64*: a fixed, dependency-free stream.
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut next = move || {
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        state.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    };
+    let (mut accepted, mut refused, mut stepped) = (0, 0, 0);
+    for k in 0..6000 {
+        let mut t = texts[k % texts.len()].clone();
+        for _ in 0..1 + next() % 4 {
+            let at = (next() as usize) % t.len().max(1);
+            match next() % 4 {
+                0 => t[at] = (next() % 128) as u8,
+                1 => {
+                    let end = (at + (next() % 20) as usize).min(t.len());
+                    t.drain(at..end);
+                }
+                2 => {
+                    let end = (at + (next() % 40) as usize).min(t.len());
+                    let piece = t[at..end].to_vec();
+                    t.splice(at..at, piece);
+                }
+                _ => {
+                    let tok = TOKENS[(next() as usize) % TOKENS.len()].as_bytes();
+                    t.splice(at..at, tok.iter().copied());
+                }
+            }
+        }
+        let text = String::from_utf8_lossy(&t).to_string();
+        let result = std::panic::catch_unwind(|| sph_io::parse_case(&text, "mutant.toml", &[]));
+        let Ok(result) = result else {
+            panic!("mutant {k} panicked the reader:\n{text}");
+        };
+        match result {
+            Ok(case) => {
+                accepted += 1;
+                if case.estimated_particles() < 5000.0 {
+                    let run = std::panic::catch_unwind(|| {
+                        let mut sim = Simulation::new(&case).unwrap();
+                        let _ = sim.step();
+                        let _ = sim.step();
+                    });
+                    assert!(run.is_ok(), "mutant {k} panicked the solver:\n{text}");
+                    stepped += 1;
+                }
+            }
+            Err(e) => {
+                refused += 1;
+                assert_eq!(e.to_string().lines().count(), 1, "mutant {k}: {e}");
+            }
+        }
+    }
+    println!("mutation fuzz: {accepted} accepted ({stepped} stepped), {refused} refused, no panic");
+    assert!(
+        refused > 1000 && accepted > 100,
+        "{accepted} accepted, {refused} refused"
+    );
+}
+
+/// A run whose frames would not fit on the disk is refused before anything is
+/// written (checked against a stated 10 MB free); the real free space reads.
+#[test]
+fn a_run_too_big_for_the_disk_is_refused() {
+    let case = common::load("dam_break.toml", &["resolution.dx=0.01"]);
+    let out = common::scratch("disk_full");
+    let e = sph_io::runner::check_disk(&case, &out, Some(10_000_000))
+        .unwrap_err()
+        .to_string();
+    println!("{e}");
+    assert!(
+        e.contains("GB of frames") && e.contains("frame_interval"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    assert!(sph_io::runner::check_disk(&case, &out, Some(1 << 40)).is_ok());
+    assert!(sph_io::runner::free_disk(&out).is_some_and(|f| f > 0));
+}

@@ -280,3 +280,83 @@ fn damping_zones_keep_still_water_still() {
     );
     assert!(v_zones <= v_plain * 1.01 + 1e-6, "zones drove a flow");
 }
+
+/// Long-run stability of the hydrostatic tank (dx = H/20): N steps (100,000,
+/// to t = 20.8 s, for the documented long run: `SPH_LONG_RUN_STEPS=100000 cargo
+/// test --release --test validation long_run -- --nocapture`; 60,000 in CI).
+/// Checks:
+///   - the time-averaged pressure profile over the last 2 s stays within 1 % of
+///     rho0 g H of the settled profile over t in [8, 10] s (no drift), and
+///     within 2 % of rho0 g (H - y);
+///   - no particle is lost: every step's check (through a wall, out of the
+///     tank, density band, non-finite values) passes, and the count is kept.
+#[test]
+fn long_run_keeps_the_hydrostatic_profile() {
+    let steps: u64 = std::env::var("SPH_LONG_RUN_STEPS")
+        .ok()
+        .map(|s| s.parse().expect("SPH_LONG_RUN_STEPS is a step count"))
+        .unwrap_or(60_000);
+    let case = common::load(
+        "hydrostatic.toml",
+        &["resolution.dx=0.025", "time.end=1000.0"],
+    );
+    let (h_water, width, g, nbins) = (0.5, 1.0, 9.81, 10);
+    let rho0 = case.fluid.rho0;
+    let mut sim = Simulation::new(&case).unwrap();
+    let n_fluid = sim.particles.count(Kind::Fluid);
+    // The run's end time, from its (nearly constant) step: dt is set by c0.
+    let t_end = steps as f64 * sim.dt;
+    assert!(
+        t_end > 12.0,
+        "{steps} steps reach only {t_end:.2} s; need more than 12 s"
+    );
+    let mut sums = [vec![0.0; nbins], vec![0.0; nbins]];
+    let mut cnts = [vec![0usize; nbins], vec![0usize; nbins]];
+    let mut next = 8.0;
+    for k in 1..=steps {
+        sim.step()
+            .unwrap_or_else(|e| panic!("unstable after {k} steps: {e}"));
+        if sim.time < next {
+            continue;
+        }
+        next = sim.time + 0.1;
+        let w = if sim.time <= 10.0 {
+            0
+        } else if sim.time >= t_end - 2.0 {
+            1
+        } else {
+            continue;
+        };
+        let f = sim.frame();
+        for i in 0..f.pos.len() {
+            let (x, y) = (f.pos[i].x, f.pos[i].y);
+            if f.kind[i] != Kind::Fluid as u8 || !(0.25..0.75).contains(&(x / width)) {
+                continue;
+            }
+            let b = ((y / h_water) * nbins as f64)
+                .floor()
+                .clamp(0.0, nbins as f64 - 1.0) as usize;
+            sums[w][b] += f.p[i] - rho0 * g * (h_water - y);
+            cnts[w][b] += 1;
+        }
+    }
+    let scale = rho0 * g * h_water;
+    let (mut drift, mut worst): (f64, f64) = (0.0, 0.0);
+    for b in 0..nbins {
+        let early = sums[0][b] / cnts[0][b] as f64 / scale;
+        let late = sums[1][b] / cnts[1][b] as f64 / scale;
+        drift = drift.max((late - early).abs());
+        worst = worst.max(late.abs());
+    }
+    println!(
+        "long run: {steps} steps to t = {:.2} s; profile drift {:.3} % of rho g H between [8, 10] s \
+         and the last 2 s, worst bin {:.3} %, {} of {n_fluid} fluid particles",
+        sim.time,
+        100.0 * drift,
+        100.0 * worst,
+        sim.particles.count(Kind::Fluid)
+    );
+    assert_eq!(sim.particles.count(Kind::Fluid), n_fluid);
+    assert!(drift < 0.01, "profile drifted by {:.2} %", 100.0 * drift);
+    assert!(worst < 0.02, "profile off by {:.2} %", 100.0 * worst);
+}

@@ -155,6 +155,9 @@ pub fn run_case(
         .build()
         .map_err(|e| RunError::Threads(e.to_string()))?;
     check_memory(case, available_memory())?;
+    if !opts.resume {
+        check_disk(case, &opts.out, free_disk(&opts.out))?;
+    }
     prepare_output(opts)?;
     pool.install(|| run_in_pool(case, opts, monitor, pool.current_num_threads()))
 }
@@ -166,6 +169,40 @@ pub fn available_memory() -> Option<u64> {
     let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024)
+}
+
+/// Free space (bytes) on the disk that holds `dir`, or would hold it (its
+/// nearest existing ancestor); None where that cannot be read.
+pub fn free_disk(dir: &Path) -> Option<u64> {
+    let existing = dir.ancestors().find(|d| d.exists())?;
+    let st = nix::sys::statvfs::statvfs(existing).ok()?;
+    Some(st.blocks_available() as u64 * st.fragment_size() as u64)
+}
+
+/// Bytes per particle and frame in results.h5 (position, velocity, density,
+/// pressure, mass: f64; kind: u8; id: u32).
+const FRAME_BYTES_PER_PARTICLE: f64 = 8.0 * 7.0 + 1.0 + 4.0;
+
+/// Refuse to start a run whose frames would not fit on the disk, rather than
+/// failing when it fills up.
+pub fn check_disk(case: &Case, out: &Path, free: Option<u64>) -> Result<(), RunError> {
+    let Some(free) = free else {
+        return Ok(());
+    };
+    let frames = (case.end_time() / case.frame_interval()).ceil() + 1.0;
+    let need = frames * case.estimated_particles() * FRAME_BYTES_PER_PARTICLE;
+    if need > free as f64 {
+        return Err(RunError::Output {
+            path: out.display().to_string(),
+            message: format!(
+                "the run writes about {:.2} GB of frames ({frames} frames), and the disk has {:.2} GB free \
+                 (raise output.frame_interval or free some space)",
+                need / 1e9,
+                free as f64 / 1e9
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// Refuse to start a case whose solver state alone would not fit in the
