@@ -340,3 +340,28 @@ def test_resume_needs_a_checkpoint(short_run, tmp_path):
     assert not (out / "checkpoint.h5").exists()
     with pytest.raises(RuntimeError, match="no checkpoint.h5"):
         sph.run(DAM_BREAK, out, overrides=SHORT, resume=True)
+
+
+def test_sweep_records_errors_failures_and_resumes(tmp_path):
+    # Two dam-break runs, one stable and one past the stable time step: the CSV
+    # holds both (the failed one with its diagnosis), the chart and the map are
+    # drawn, and a second call redoes nothing.
+    import csv
+
+    from sph import sweep
+
+    args = [str(DAM_BREAK), "--out", str(tmp_path / "sw"), "--set", "resolution.dx=0.1",
+            "--set", "time.end=0.2", "--set", "time.cfl_force=2",
+            "--grid", "time.cfl=0.25,2", "--grid", "resolution.h_over_dx=1.3",
+            "--map", "time.cfl", "resolution.h_over_dx"]
+    assert sweep.main(args) == 0
+    rows = list(csv.DictReader(open(tmp_path / "sw" / "sweep.csv")))
+    assert [r["status"] for r in rows] == ["completed", "unstable"]
+    assert float(rows[0]["front_err"]) < 0.2
+    assert "density" in rows[1]["message"] and float(rows[0]["peak_mb"]) > 0
+    assert int(rows[0]["particle_steps"]) > 0
+    for png in ("pareto.png", "stability.png"):
+        assert (tmp_path / "sw" / png).stat().st_size > 1000
+    stamp = (tmp_path / "sw" / "cfl-0.25_h_over_dx-1.3" / "results.h5").stat().st_mtime
+    assert sweep.main(args) == 0
+    assert (tmp_path / "sw" / "cfl-0.25_h_over_dx-1.3" / "results.h5").stat().st_mtime == stamp

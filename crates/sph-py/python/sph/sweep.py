@@ -1,0 +1,267 @@
+"""Accuracy against cost: run a case over a grid of settings and chart the
+error of each run against its cost, with the Pareto front marked.
+
+    python -m sph.sweep CASE --out DIR --grid KEY=V1,V2,... [--grid ...]
+                        [--set KEY=VALUE ...] [--threads N] [--map KEY_X KEY_Y]
+
+Every combination of the ``--grid`` values (on top of the ``--set`` ones) is run
+in its own folder under DIR, one after another, each in a child process so its
+peak memory can be measured. A run whose folder already holds a finished
+``metrics.json`` is not redone (the sweep resumes); a run that fails (unstable,
+or refused) is recorded with its diagnosis. Writes DIR/sweep.csv (settings,
+status, wall seconds, particle-steps, peak memory, errors) and DIR/pareto.png
+(error against wall time, log scale, front joined and labelled); with
+``--map KEY_X KEY_Y`` also DIR/stability.png, which of the runs stayed stable
+over those two settings, one panel per combination of the other grid keys.
+
+Errors by case (the scene's name):
+  wedge       ``peak_cp_err`` |Cp_max / 6.93 - 1| (time-averaged, t >= 0.3 T,
+              bins of 0.1 in z/(V t); similarity solution, Zhao & Faltinsen
+              1993) -- the chart's error; ``peak_z_err`` and ``force_coef``
+  dam_break   ``front_err`` the largest |Z/Z_MPS - 1| of the surge front against
+              Koshizuka & Oka's MPS front, T <= 2.95
+  hydrostatic ``pressure_err`` the largest |p - rho g (H - y)| / (rho g H) over
+              depth bins of the last frame's middle half
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import itertools
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Dict, List, Optional
+
+import numpy as np
+
+from . import Results, read_cp
+
+KO_MPS_T = np.array([0.416, 0.778, 1.226, 1.536, 2.043, 2.278, 2.604, 2.943])
+KO_MPS_Z = np.array([1.091, 1.351, 1.771, 2.100, 2.707, 3.004, 3.481, 3.997])
+SIMILARITY_PEAK = (0.4243, 6.93)
+
+
+def wedge_errors(out: Path) -> Dict[str, float]:
+    d = read_cp(out)
+    T = d[:, 0].max()
+    sel = d[:, 0] >= 0.3 * T
+    edges = np.arange(-1.0, 0.7 + 1e-9, 0.1)
+    prof = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        m = sel & (d[:, 1] >= a) & (d[:, 1] < b)
+        if m.any():
+            prof.append((0.5 * (a + b), d[m, 2].mean()))
+    zp, cp = max(prof, key=lambda p: p[1])
+    m = Results(out).motion
+    case = Results(out).case_dict()
+    v = float(case["body"]["speed"])
+    t, fy = m["t"], m["fy"]
+    w = t >= 0.3 * T
+    k = (fy[w] * t[w]).sum() / (t[w] ** 2).sum() / (float(case["fluid"]["rho0"]) * v**3)
+    return {"peak_cp": cp, "peak_cp_err": abs(cp / SIMILARITY_PEAK[1] - 1.0),
+            "peak_z_err": abs(zp - SIMILARITY_PEAK[0]), "force_coef": k}
+
+
+def dam_break_errors(out: Path) -> Dict[str, float]:
+    res = Results(out)
+    case = res.case_dict()
+    a = case["water"][0]["x"][1] - case["water"][0]["x"][0]
+    dx = res.attrs["dx"]
+    T, Z = [], []
+    for i in range(res.n_frames):
+        f = res.frame(i)
+        T.append(res.times[i] * np.sqrt(2 * 9.81 / a))
+        Z.append((f["position"][f["kind"] == 0, 0].max() + 0.5 * dx) / a)
+    z = np.interp(KO_MPS_T, T, Z)
+    ok = KO_MPS_T <= max(T)
+    return {"front_err": float(np.abs(z[ok] / KO_MPS_Z[ok] - 1).max())}
+
+
+def hydrostatic_errors(out: Path) -> Dict[str, float]:
+    res = Results(out)
+    case = res.case_dict()
+    f = res.frame(-1)
+    w = case["water"][0]
+    H, W = w["y"][1] - w["y"][0], w["x"][1] - w["x"][0]
+    pos, p = f["position"], f["pressure"]
+    m = (f["kind"] == 0) & (np.abs(pos[:, 0] - 0.5 * W) < 0.25 * W)
+    rho_g = case["fluid"]["rho0"] * 9.81
+    dev = (p[m] - rho_g * (H - pos[m, 1])) / (rho_g * H)
+    bins = np.clip((pos[m, 1] / H * 10).astype(int), 0, 9)
+    return {"pressure_err": float(max(abs(dev[bins == b].mean()) for b in range(10) if (bins == b).any()))}
+
+
+ERRORS = {"wedge": (wedge_errors, "peak_cp_err"), "dam_break": (dam_break_errors, "front_err"),
+          "hydrostatic": (hydrostatic_errors, "pressure_err")}
+
+
+def label_of(settings: Dict[str, str]) -> str:
+    return " ".join(f"{k.split('.')[-1]}={v}" for k, v in settings.items())
+
+
+def folder_of(settings: Dict[str, str]) -> str:
+    s = "_".join(f"{k.split('.')[-1]}-{v}" for k, v in settings.items())
+    return "".join(c if c.isalnum() or c in "-_." else "-" for c in s) or "base"
+
+
+def run_one(case: str, out: Path, overrides: List[str], threads: Optional[int]) -> Dict:
+    """One run in a child process: its summary, and its peak memory (MB)."""
+    code = ("import sys, sph\n"
+            "sph.run(sys.argv[1], sys.argv[2], overrides=sys.argv[4:], overwrite=True,"
+            " threads=None if sys.argv[3] == '0' else int(sys.argv[3]))\n")
+    proc = subprocess.Popen([sys.executable, "-c", code, case, str(out), str(threads or 0), *overrides],
+                            stderr=subprocess.PIPE, text=True)
+    _, status, usage = os.wait4(proc.pid, 0)
+    err = proc.stderr.read() if proc.stderr else ""
+    peak_mb = usage.ru_maxrss / 1024.0
+    summary = {}
+    if (out / "summary.json").exists():
+        summary = json.loads((out / "summary.json").read_text())
+    if os.waitstatus_to_exitcode(status) != 0 and not summary:
+        lines = [line for line in err.strip().splitlines() if line.strip()]
+        summary = {"status": "failed", "message": lines[-1] if lines else "no output"}
+    return {"summary": summary, "peak_mb": peak_mb}
+
+
+def pareto(points):
+    """Indices of the points no other point beats in both cost and error."""
+    idx = sorted(range(len(points)), key=lambda i: (points[i][0], points[i][1]))
+    front, best = [], float("inf")
+    for i in idx:
+        if points[i][1] < best:
+            front.append(i)
+            best = points[i][1]
+    return front
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m sph.sweep", description=__doc__.split("\n\n")[0])
+    ap.add_argument("case")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2",
+                    help="a case key and the values to sweep (repeatable)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a fixed override for every run (repeatable)")
+    ap.add_argument("--threads", type=int, default=None)
+    ap.add_argument("--map", nargs=2, metavar=("KEY_X", "KEY_Y"),
+                    help="also draw a stability map over these two grid keys")
+    a = ap.parse_args(argv)
+    root = Path(a.out)
+    root.mkdir(parents=True, exist_ok=True)
+    grid = {}
+    for g in a.grid:
+        if "=" not in g:
+            ap.error(f"--grid {g}: expected KEY=V1,V2,...")
+        k, vs = g.split("=", 1)
+        grid[k] = [v for v in vs.split(",") if v]
+    scene = Path(a.case).stem
+    try:
+        import tomllib
+    except ImportError:  # Python < 3.11
+        import tomli as tomllib
+    scene = tomllib.loads(Path(a.case).read_text()).get("scene", {}).get("name", scene)
+    errors, key = ERRORS.get(scene, (None, None))
+    rows = []
+    combos = list(itertools.product(*grid.values())) if grid else [()]
+    for n, combo in enumerate(combos):
+        settings = dict(zip(grid.keys(), combo))
+        out = root / folder_of(settings)
+        metrics_file = out / "metrics.json"
+        if metrics_file.exists():
+            row = json.loads(metrics_file.read_text())
+            print(f"[{n + 1}/{len(combos)}] {label_of(settings)}: done before ({row['status']})", flush=True)
+            rows.append(row)
+            continue
+        overrides = a.set + [f"{k}={v}" for k, v in settings.items()]
+        r = run_one(a.case, out, overrides, a.threads)
+        s = r["summary"]
+        row = {"label": label_of(settings), **settings, "status": s.get("status", "failed"),
+               "message": s.get("message", ""), "wall_s": s.get("wall_seconds", float("nan")),
+               "particle_steps": s.get("steps", 0) * s.get("particles", 0), "peak_mb": round(r["peak_mb"], 1)}
+        if row["status"] == "completed" and errors is not None:
+            try:
+                row.update(errors(out))
+            except Exception as e:  # a metric that cannot be formed is a recorded failure
+                row["status"], row["message"] = "failed", f"metrics: {e}"
+        print(f"[{n + 1}/{len(combos)}] {row['label']}: {row['status']} "
+              + (f"{key} = {row.get(key, float('nan')):.4f}, " if key else "")
+              + f"{row['wall_s']:.1f} s {row['message']}", flush=True)
+        out.mkdir(parents=True, exist_ok=True)
+        metrics_file.write_text(json.dumps(row, indent=1, default=float))
+        rows.append(row)
+
+    fields = []
+    for r in rows:
+        fields += [k for k in r if k not in fields]
+    with open(root / "sweep.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=fields)
+        w.writeheader()
+        w.writerows(rows)
+    print(root / "sweep.csv")
+    if key:
+        print(chart(rows, key, root / "pareto.png", f"{scene}: {key} against cost"))
+    if a.map:
+        print(stability_map(rows, a.map[0], a.map[1], grid, root / "stability.png"))
+    return 0
+
+
+def chart(rows, key, png, title):
+    from .plot import _plt
+    plt = _plt()
+    ok = [r for r in rows if r["status"] == "completed" and key in r]
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    if ok:
+        pts = [(r["wall_s"], r[key]) for r in ok]
+        front = pareto(pts)
+        ax.plot([p[0] for p in pts], [100 * p[1] for p in pts], "o", color="0.6", label="runs")
+        fx = [pts[i][0] for i in front]
+        fy = [100 * pts[i][1] for i in front]
+        ax.plot(fx, fy, "o-", color="C3", label="Pareto front")
+        for i, r in enumerate(ok):
+            ax.annotate(r["label"], pts[i][0:1] + (100 * pts[i][1],), fontsize=6,
+                        xytext=(3, 3), textcoords="offset points", color="C3" if i in front else "0.3")
+    bad = [r for r in rows if r["status"] != "completed"]
+    ax.set_xscale("log")
+    ax.set_xlabel("wall time (s)")
+    ax.set_ylabel(f"{key} (%)")
+    ax.set_title(title + (f"  ({len(bad)} runs failed)" if bad else ""), fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(png, dpi=130)
+    plt.close(fig)
+    return png
+
+
+def stability_map(rows, kx, ky, grid, png):
+    from .plot import _plt
+    plt = _plt()
+    others = [k for k in grid if k not in (kx, ky)]
+    groups = list(itertools.product(*[grid[k] for k in others])) or [()]
+    fig, axes = plt.subplots(1, len(groups), figsize=(4 * len(groups), 3.6), squeeze=False)
+    xs, ys = grid[kx], grid[ky]
+    for ax, g in zip(axes[0], groups):
+        sel = dict(zip(others, g))
+        for r in rows:
+            if all(str(r.get(k)) == v for k, v in sel.items()):
+                i, j = xs.index(str(r[kx])), ys.index(str(r[ky]))
+                stable = r["status"] == "completed"
+                ax.plot(i, j, "o" if stable else "x", color="C2" if stable else "C3", ms=10, mew=2)
+        ax.set_xticks(range(len(xs)), xs)
+        ax.set_yticks(range(len(ys)), ys)
+        ax.set_xlabel(kx)
+        ax.set_ylabel(ky)
+        ax.set_title(label_of(sel) or "all", fontsize=8)
+        ax.set_xlim(-0.5, len(xs) - 0.5)
+        ax.set_ylim(-0.5, len(ys) - 0.5)
+    fig.suptitle("stable (o) or stopped as unstable (x)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(png, dpi=130)
+    plt.close(fig)
+    return png
+
+
+if __name__ == "__main__":
+    sys.exit(main())
