@@ -8,99 +8,6 @@ mod common;
 
 use sph_core::{Kind, Simulation};
 
-/// Hydrostatic tank, cases/hydrostatic.toml at dx = H/20, run for 10 s.
-/// Reference: p = rho0 g (H - y) (the Tait profile differs from it by < 0.5 % at
-/// this c0, sph-methods.md F.2). Checks, after settling (t in [8, 10] s,
-/// pressure time-averaged over 20 samples and binned by depth in the
-/// tank's middle half):
-///   - every bin within 2 % of rho0 g H of the reference;
-///   - no particle leaves the tank or passes through a wall;
-///   - the kinetic energy decays: its mean over the last 2 s is below 5 % of
-///     its peak during the start-up transient.
-#[test]
-fn hydrostatic_tank_holds_the_pressure_profile() {
-    let case = common::load(
-        "hydrostatic.toml",
-        &["resolution.dx=0.025", "time.end=10.0"],
-    );
-    let (h_water, width) = (0.5, 1.0);
-    let g: f64 = 9.81;
-    let rho0 = case.fluid.rho0;
-    let mut sim = Simulation::new(&case).unwrap();
-    let nbins = 10;
-    let mut sum = vec![0.0; nbins];
-    let mut cnt = vec![0usize; nbins];
-    let mut ke_peak: f64 = 0.0;
-    let (mut ke_late, mut n_late) = (0.0, 0);
-    let mut next_sample = 8.0;
-    while sim.time < 10.0 {
-        sim.step().unwrap();
-        let ke = sim.kinetic_energy();
-        ke_peak = ke_peak.max(ke);
-        if sim.time >= 8.0 {
-            ke_late += ke;
-            n_late += 1;
-        }
-        if sim.time >= next_sample {
-            next_sample += 0.1;
-            let f = sim.frame();
-            for i in 0..f.pos.len() {
-                let (x, y) = (f.pos[i].x, f.pos[i].y);
-                if f.kind[i] != Kind::Fluid as u8 || !(0.25..0.75).contains(&(x / width)) {
-                    continue;
-                }
-                let b = ((y / h_water) * nbins as f64)
-                    .floor()
-                    .clamp(0.0, nbins as f64 - 1.0) as usize;
-                // Compare the deviation from the reference at the particle itself.
-                sum[b] += f.p[i] - rho0 * g * (h_water - y);
-                cnt[b] += 1;
-            }
-        }
-    }
-    let scale = rho0 * g * h_water;
-    let mut worst: f64 = 0.0;
-    for b in 0..nbins {
-        assert!(cnt[b] > 0, "bin {b} empty");
-        let err = sum[b] / cnt[b] as f64 / scale;
-        println!(
-            "depth bin {b}: mean deviation {:+.3} % of rho g H",
-            100.0 * err
-        );
-        worst = worst.max(err.abs());
-    }
-    println!("hydrostatic: worst bin {:.3} % of rho g H", 100.0 * worst);
-    assert!(
-        worst < 0.02,
-        "pressure profile off by {:.2} % of rho g H",
-        100.0 * worst
-    );
-
-    let f = sim.frame();
-    let dx = case.resolution.dx;
-    for i in 0..f.pos.len() {
-        if f.kind[i] == Kind::Fluid as u8 {
-            let p = f.pos[i];
-            assert!(
-                p.x > 0.0 && p.x < width && p.y > 0.0,
-                "particle {} left the tank: ({}, {})",
-                f.id[i],
-                p.x,
-                p.y
-            );
-            // No gap: the wall keeps particles about dx/2 from its face, not 2h.
-            assert!(
-                p.y > 0.2 * dx,
-                "particle {} too close to the floor",
-                f.id[i]
-            );
-        }
-    }
-    let ke_late = ke_late / n_late as f64;
-    println!("kinetic energy: peak {ke_peak:.3e} J/m, mean over the last 2 s {ke_late:.3e} J/m");
-    assert!(ke_late < 0.05 * ke_peak, "kinetic energy did not decay");
-}
-
 /// Dam break, cases/dam_break.toml at dx = a/25. The surge front Z = x/a against
 /// T = t sqrt(2g/a) up to T = 2.95 (the front reaches the far wall at Z = 4 near T = 3).
 ///
@@ -281,17 +188,23 @@ fn damping_zones_keep_still_water_still() {
     assert!(v_zones <= v_plain * 1.01 + 1e-6, "zones drove a flow");
 }
 
-/// Long-run stability of the hydrostatic tank (dx = H/20): N steps (100,000,
-/// to t = 20.8 s, for the documented long run: `SPH_LONG_RUN_STEPS=100000 cargo
-/// test --release --test validation long_run -- --nocapture`; 60,000 in CI).
+/// Hydrostatic tank, cases/hydrostatic.toml at dx = H/20, for N steps: 60,000
+/// in CI (t = 15.6 s), 100,000 (t = 20.8 s) for the documented long run,
+/// `SPH_LONG_RUN_STEPS=100000 cargo test --release --test validation hydrostatic
+/// -- --nocapture`. Reference: p = rho0 g (H - y) (the Tait profile differs from
+/// it by < 0.5 % at this c0, sph-methods.md F.2). Pressure is time-averaged
+/// (samples every 0.1 s) and binned by depth in the tank's middle half.
 /// Checks:
-///   - the time-averaged pressure profile over the last 2 s stays within 1 % of
-///     rho0 g H of the settled profile over t in [8, 10] s (no drift), and
-///     within 2 % of rho0 g (H - y);
-///   - no particle is lost: every step's check (through a wall, out of the
-///     tank, density band, non-finite values) passes, and the count is kept.
+///   - settled (t in [8, 10] s): every bin within 2 % of rho0 g H of the reference;
+///   - no drift: over the last 2 s every bin within 1 % of rho0 g H of its
+///     settled value (and within 2 % of the reference);
+///   - no particle lost: every step's check (through a wall, out of the tank,
+///     density band, non-finite values) passes, and none sits within 0.2 dx of
+///     the floor at the end;
+///   - the kinetic energy decays: its mean over [8, 10] s is below 5 % of its
+///     peak during the start-up transient.
 #[test]
-fn long_run_keeps_the_hydrostatic_profile() {
+fn hydrostatic_tank_holds_the_pressure_profile_over_a_long_run() {
     let steps: u64 = std::env::var("SPH_LONG_RUN_STEPS")
         .ok()
         .map(|s| s.parse().expect("SPH_LONG_RUN_STEPS is a step count"))
@@ -313,9 +226,17 @@ fn long_run_keeps_the_hydrostatic_profile() {
     let mut sums = [vec![0.0; nbins], vec![0.0; nbins]];
     let mut cnts = [vec![0usize; nbins], vec![0usize; nbins]];
     let mut next = 8.0;
+    let mut ke_peak: f64 = 0.0;
+    let (mut ke_late, mut n_late) = (0.0, 0);
     for k in 1..=steps {
         sim.step()
             .unwrap_or_else(|e| panic!("unstable after {k} steps: {e}"));
+        let ke = sim.kinetic_energy();
+        ke_peak = ke_peak.max(ke);
+        if (8.0..=10.0).contains(&sim.time) {
+            ke_late += ke;
+            n_late += 1;
+        }
         if sim.time < next {
             continue;
         }
@@ -336,27 +257,56 @@ fn long_run_keeps_the_hydrostatic_profile() {
             let b = ((y / h_water) * nbins as f64)
                 .floor()
                 .clamp(0.0, nbins as f64 - 1.0) as usize;
+            // The deviation from the reference at the particle itself.
             sums[w][b] += f.p[i] - rho0 * g * (h_water - y);
             cnts[w][b] += 1;
         }
     }
     let scale = rho0 * g * h_water;
-    let (mut drift, mut worst): (f64, f64) = (0.0, 0.0);
+    let (mut settled, mut drift, mut worst): (f64, f64, f64) = (0.0, 0.0, 0.0);
     for b in 0..nbins {
+        assert!(cnts[0][b] > 0 && cnts[1][b] > 0, "bin {b} empty");
         let early = sums[0][b] / cnts[0][b] as f64 / scale;
         let late = sums[1][b] / cnts[1][b] as f64 / scale;
+        println!(
+            "depth bin {b}: deviation {:+.3} % of rho g H at [8, 10] s, {:+.3} % over the last 2 s",
+            100.0 * early,
+            100.0 * late
+        );
+        settled = settled.max(early.abs());
         drift = drift.max((late - early).abs());
         worst = worst.max(late.abs());
     }
+    let dx = case.resolution.dx;
+    let f = sim.frame();
+    for i in 0..f.pos.len() {
+        if f.kind[i] == Kind::Fluid as u8 {
+            // No gap: the wall keeps particles about dx/2 from its face, not 2h.
+            assert!(
+                f.pos[i].y > 0.2 * dx,
+                "particle {} too close to the floor",
+                f.id[i]
+            );
+        }
+    }
+    let ke_late = ke_late / n_late as f64;
     println!(
-        "long run: {steps} steps to t = {:.2} s; profile drift {:.3} % of rho g H between [8, 10] s \
-         and the last 2 s, worst bin {:.3} %, {} of {n_fluid} fluid particles",
+        "hydrostatic: {steps} steps to t = {:.2} s; worst bin {:.3} % of rho g H settled, {:.3} % at the end, \
+         drift {:.3} %; kinetic energy peak {ke_peak:.3e}, mean over [8, 10] s {ke_late:.3e} J/m; \
+         {} of {n_fluid} fluid particles",
         sim.time,
-        100.0 * drift,
+        100.0 * settled,
         100.0 * worst,
+        100.0 * drift,
         sim.particles.count(Kind::Fluid)
     );
     assert_eq!(sim.particles.count(Kind::Fluid), n_fluid);
+    assert!(
+        settled < 0.02,
+        "settled profile off by {:.2} %",
+        100.0 * settled
+    );
     assert!(drift < 0.01, "profile drifted by {:.2} %", 100.0 * drift);
-    assert!(worst < 0.02, "profile off by {:.2} %", 100.0 * worst);
+    assert!(worst < 0.02, "final profile off by {:.2} %", 100.0 * worst);
+    assert!(ke_late < 0.05 * ke_peak, "kinetic energy did not decay");
 }

@@ -17,7 +17,9 @@ over those two settings, one panel per combination of the other grid keys.
 Errors by case (the scene's name):
   wedge       ``peak_cp_err`` |Cp_max / 6.93 - 1| (time-averaged, t >= 0.3 T,
               bins of 0.1 in z/(V t); similarity solution, Zhao & Faltinsen
-              1993) -- the chart's error; ``peak_z_err`` and ``force_coef``
+              1993) -- the chart's error; ``peak_z_err``, ``force_coef``
+              F/(rho V^3 t) and ``cp_noise`` (std/mean of Cp at z/(V t) in
+              [-0.6, -0.4])
   dam_break   ``front_err`` the largest |Z/Z_MPS - 1| of the surge front against
               Koshizuka & Oka's MPS front, T <= 2.95
   hydrostatic ``pressure_err`` the largest |p - rho g (H - y)| / (rho g H) over
@@ -61,8 +63,10 @@ def wedge_errors(out: Path) -> Dict[str, float]:
     t, fy = m["t"], m["fy"]
     w = t >= 0.3 * T
     k = (fy[w] * t[w]).sum() / (t[w] ** 2).sum() / (float(case["fluid"]["rho0"]) * v**3)
+    band = sel & (d[:, 1] >= -0.6) & (d[:, 1] < -0.4)
+    noise = d[band, 2].std() / d[band, 2].mean() if band.any() else float("nan")
     return {"peak_cp": cp, "peak_cp_err": abs(cp / SIMILARITY_PEAK[1] - 1.0),
-            "peak_z_err": abs(zp - SIMILARITY_PEAK[0]), "force_coef": k}
+            "peak_z_err": abs(zp - SIMILARITY_PEAK[0]), "force_coef": k, "cp_noise": noise}
 
 
 def dam_break_errors(out: Path) -> Dict[str, float]:
