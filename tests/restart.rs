@@ -242,11 +242,17 @@ fn wait_for_progress(child: &mut std::process::Child, out: &Path, frames: usize)
     }
 }
 
+/// The uninterrupted CLI run, made once for the tests that compare with it.
 fn reference_run() -> PathBuf {
-    let whole = common::scratch("restart_cli_whole");
-    let st = cli_run(&whole, &[]).wait().unwrap();
-    assert!(st.success());
-    whole
+    static WHOLE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    WHOLE
+        .get_or_init(|| {
+            let whole = common::scratch("restart_cli_whole");
+            let st = cli_run(&whole, &[]).wait().unwrap();
+            assert!(st.success());
+            whole
+        })
+        .clone()
 }
 
 fn resume_cli(out: &Path) {
@@ -301,15 +307,24 @@ fn a_killed_run_keeps_its_frames_and_resumes_bit_identically() {
     assert_same_outputs(&whole, &out);
 }
 
-/// SIGINT stops at the next step boundary with a final checkpoint, a clean
-/// file and status "interrupted"; --resume finishes bit-identically.
+/// SIGINT and SIGTERM stop at the next step boundary with a final checkpoint,
+/// a clean file and status "interrupted"; --resume finishes bit-identically.
 #[test]
 fn sigint_stops_cleanly_with_a_checkpoint() {
+    stop_by_signal("-INT", 3);
+}
+
+#[test]
+fn sigterm_stops_cleanly_with_a_checkpoint() {
+    stop_by_signal("-TERM", 5);
+}
+
+fn stop_by_signal(sig: &str, frames: usize) {
     let whole = reference_run();
-    let out = common::scratch("restart_cli_sigint");
+    let out = common::scratch(&format!("restart_cli{sig}"));
     let mut child = cli_run(&out, &["--checkpoint-every", "50"]);
-    wait_for_progress(&mut child, &out, 3);
-    signal(&child, "-INT");
+    wait_for_progress(&mut child, &out, frames);
+    signal(&child, sig);
     let r = child.wait_with_output().unwrap();
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(!r.status.success());

@@ -189,7 +189,7 @@ fn damping_zones_keep_still_water_still() {
 }
 
 /// Hydrostatic tank, cases/hydrostatic.toml at dx = H/20, for N steps: 60,000
-/// in CI (t = 15.6 s), 100,000 (t = 20.8 s) for the documented long run,
+/// in CI (t = 15.6 s), 100,000 (t = 25.9 s) for the documented long run,
 /// `SPH_LONG_RUN_STEPS=100000 cargo test --release --test validation hydrostatic
 /// -- --nocapture`. Reference: p = rho0 g (H - y) (the Tait profile differs from
 /// it by < 0.5 % at this c0, sph-methods.md F.2). Pressure is time-averaged

@@ -4,7 +4,8 @@ error of each run against its cost, with the Pareto front marked.
     python -m sph.sweep CASE --out DIR --grid KEY=V1,V2,... [--grid ...]
                         [--set KEY=VALUE ...] [--threads N] [--map KEY_X KEY_Y]
 
-Every combination of the ``--grid`` values (on top of the ``--set`` ones) is run
+Every combination of the ``--grid`` values (on top of the ``--set`` ones; a key
+``a+b`` sets both keys to each value) is run
 in its own folder under DIR, one after another, each in a child process so its
 peak memory can be measured. A run whose folder already holds a finished
 ``metrics.json`` is not redone (the sweep resumes); a run that fails (unstable,
@@ -102,12 +103,17 @@ ERRORS = {"wedge": (wedge_errors, "peak_cp_err"), "dam_break": (dam_break_errors
           "hydrostatic": (hydrostatic_errors, "pressure_err")}
 
 
+def short(key: str) -> str:
+    """The last part of each dotted key: "time.cfl+time.cfl_force" -> "cfl+cfl_force"."""
+    return "+".join(part.split(".")[-1] for part in key.split("+"))
+
+
 def label_of(settings: Dict[str, str]) -> str:
-    return " ".join(f"{k.split('.')[-1]}={v}" for k, v in settings.items())
+    return " ".join(f"{short(k)}={v}" for k, v in settings.items())
 
 
 def folder_of(settings: Dict[str, str]) -> str:
-    s = "_".join(f"{k.split('.')[-1]}-{v}" for k, v in settings.items())
+    s = "_".join(f"{short(k)}-{v}" for k, v in settings.items())
     return "".join(c if c.isalnum() or c in "-_." else "-" for c in s) or "base"
 
 
@@ -179,7 +185,8 @@ def main(argv=None) -> int:
             print(f"[{n + 1}/{len(combos)}] {label_of(settings)}: done before ({row['status']})", flush=True)
             rows.append(row)
             continue
-        overrides = a.set + [f"{k}={v}" for k, v in settings.items()]
+        # A grid key "a+b" sets both keys to each value (e.g. two CFL numbers at once).
+        overrides = a.set + [f"{kk}={v}" for k, v in settings.items() for kk in k.split("+")]
         r = run_one(a.case, out, overrides, a.threads)
         s = r["summary"]
         row = {"label": label_of(settings), **settings, "status": s.get("status", "failed"),
@@ -229,6 +236,9 @@ def chart(rows, key, png, title):
                         xytext=(3, 3), textcoords="offset points", color="C3" if i in front else "0.3")
     bad = [r for r in rows if r["status"] != "completed"]
     ax.set_xscale("log")
+    if ok:
+        ws = [r["wall_s"] for r in ok]
+        ax.set_xlim(min(ws) / 1.5, max(ws) * 4.0)  # room for the labels
     ax.set_xlabel("wall time (s)")
     ax.set_ylabel(f"{key} (%)")
     ax.set_title(title + (f"  ({len(bad)} runs failed)" if bad else ""), fontsize=9)
