@@ -24,7 +24,15 @@ impl Tait {
 
     #[inline]
     pub fn pressure(&self, rho: f64) -> f64 {
-        self.b * ((rho / self.rho0).powf(self.gamma) - 1.0)
+        let r = rho / self.rho0;
+        // gamma = 7 (water, the default) by multiplication: powf costs ten times more.
+        let rg = if self.gamma == 7.0 {
+            let r3 = r * r * r;
+            r3 * r3 * r
+        } else {
+            r.powf(self.gamma)
+        };
+        self.b * (rg - 1.0)
     }
 
     /// The inverse: rho(p) = rho0 (1 + p/B)^(1/gamma). Pressures at or below -B

@@ -35,9 +35,18 @@ pub fn molteni(
 /// `g_dot_rab` = g . (r_a - r_b); `rho0_over_b` = rho0 / B.
 #[inline]
 pub fn hydrostatic_difference(rho0: f64, gamma: f64, rho0_over_b: f64, g_dot_rab: f64) -> f64 {
-    // Hydrostatics: p_a - p_b = rho0 g . r_ab; Tait inverted about rho0.
-    let x = 1.0 + rho0_over_b * g_dot_rab;
-    rho0 * (x.max(1e-6).powf(1.0 / gamma) - 1.0)
+    // Hydrostatics: p_a - p_b = rho0 g . r_ab; Tait inverted about rho0:
+    // rho0 [(1 + e)^(1/gamma) - 1], e = rho0 g . r_ab / B.
+    let e = rho0_over_b * g_dot_rab;
+    if e.abs() < 1e-3 {
+        // Within a kernel support e is of order g 2h / c0^2 ~ 1e-5: the binomial
+        // series to e^3 is exact to 1e-12 of the term, and spares a pow per pair
+        // (pow was a fifth of the dam break's step).
+        let k = 1.0 / gamma;
+        rho0 * e * k * (1.0 + e * (k - 1.0) * (0.5 + e * (k - 2.0) / 6.0))
+    } else {
+        rho0 * ((1.0 + e).max(1e-6).powf(1.0 / gamma) - 1.0)
+    }
 }
 
 /// The Antuono correction of one pair: -(g_a + g_b) . grad_a W_ab V_b, times delta h c0.
@@ -98,6 +107,25 @@ mod tests {
     use crate::kernel::{Kernel, KernelKind};
 
     /// On a lattice, the renormalised gradient of a linear field is exact.
+    /// The series form of the hydrostatic difference against the pow form.
+    #[test]
+    fn hydrostatic_difference_series_matches_pow() {
+        let (rho0, gamma) = (1000.0, 7.0);
+        for e in [1e-7, -3e-6, 2e-5, -1e-4, 5e-4, -9.9e-4] {
+            // expm1/ln_1p: free of the cancellation in pow(1 + e) - 1.
+            let exact = rho0 * ((e as f64).ln_1p() / gamma).exp_m1();
+            let series = hydrostatic_difference(rho0, gamma, 1.0, e);
+            assert!(
+                (series / exact - 1.0).abs() < 1e-9,
+                "e = {e}: {series} vs {exact}"
+            );
+        }
+        // Beyond the series' range the pow form is used.
+        let e = 0.5;
+        let exact = rho0 * ((1.0 + e as f64).powf(1.0 / gamma) - 1.0);
+        assert_eq!(hydrostatic_difference(rho0, gamma, 1.0, e), exact);
+    }
+
     #[test]
     fn renormalised_gradient_is_exact_for_linear_fields() {
         let dx = 0.1;
