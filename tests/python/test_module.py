@@ -365,3 +365,41 @@ def test_sweep_records_errors_failures_and_resumes(tmp_path):
     stamp = (tmp_path / "sw" / "cfl-0.25_h_over_dx-1.3" / "results.h5").stat().st_mtime
     assert sweep.main(args) == 0
     assert (tmp_path / "sw" / "cfl-0.25_h_over_dx-1.3" / "results.h5").stat().st_mtime == stamp
+
+
+def test_frames_of_a_killed_run_read_back_and_resume(tmp_path):
+    # SIGKILL a CLI run once it has written a checkpoint and a few frames: every
+    # frame on disk reads back through h5py and Results, and resume=True finishes
+    # the run with the frames an uninterrupted run writes.
+    over = {"resolution.dx": 0.02, "time.end": 0.3, "output.frame_interval": 0.02}
+    out = tmp_path / "killed"
+    cmd = [str(cli_binary()), "run", str(DAM_BREAK), "--out", str(out), "--checkpoint-every", "40"]
+    for k, v in over.items():
+        cmd += ["--set", f"{k}={v}"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    start = time.time()
+    while True:
+        assert proc.poll() is None, "the run ended before it was killed"
+        assert time.time() - start < 120, "no checkpoint after 120 s"
+        xdmf = out / "results.xdmf"
+        if (out / "checkpoint.h5").exists() and xdmf.exists() and xdmf.read_text().count("<Time ") >= 4:
+            break
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    import h5py
+
+    with h5py.File(out / "results.h5", "r") as f:
+        names = sorted(f["frames"])
+        assert len(names) >= 4
+        for n in names:
+            assert np.isfinite(f["frames"][n]["position"][()]).all()
+    res = sph.Results(out)
+    for i in range(res.n_frames):
+        assert np.isfinite(res.frame(i)["density"]).all()
+    resumed = sph.run(DAM_BREAK, out, overrides=over, resume=True)
+    assert resumed.summary["status"] == "completed" and resumed.summary["resumed_from_step"] > 0
+    whole = sph.run(DAM_BREAK, tmp_path / "whole", overrides=over)
+    assert resumed.n_frames == whole.n_frames
+    for i in range(whole.n_frames):
+        assert resumed.frame(i)["position"].tobytes() == whole.frame(i)["position"].tobytes(), f"frame {i}"

@@ -111,9 +111,9 @@ mod tests {
     #[test]
     fn hydrostatic_difference_series_matches_pow() {
         let (rho0, gamma) = (1000.0, 7.0);
-        for e in [1e-7, -3e-6, 2e-5, -1e-4, 5e-4, -9.9e-4] {
+        for e in [1e-7f64, -3e-6, 2e-5, -1e-4, 5e-4, -9.9e-4] {
             // expm1/ln_1p: free of the cancellation in pow(1 + e) - 1.
-            let exact = rho0 * ((e as f64).ln_1p() / gamma).exp_m1();
+            let exact = rho0 * (e.ln_1p() / gamma).exp_m1();
             let series = hydrostatic_difference(rho0, gamma, 1.0, e);
             assert!(
                 (series / exact - 1.0).abs() < 1e-9,
@@ -121,8 +121,8 @@ mod tests {
             );
         }
         // Beyond the series' range the pow form is used.
-        let e = 0.5;
-        let exact = rho0 * ((1.0 + e as f64).powf(1.0 / gamma) - 1.0);
+        let e: f64 = 0.5;
+        let exact = rho0 * ((1.0 + e).powf(1.0 / gamma) - 1.0);
         assert_eq!(hydrostatic_difference(rho0, gamma, 1.0, e), exact);
     }
 
