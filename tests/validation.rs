@@ -310,3 +310,53 @@ fn hydrostatic_tank_holds_the_pressure_profile_over_a_long_run() {
     assert!(worst < 0.02, "final profile off by {:.2} %", 100.0 * worst);
     assert!(ke_late < 0.05 * ke_peak, "kinetic energy did not decay");
 }
+
+/// A sound speed too low for the flow (issue: c0 below 10 x the fastest speed):
+/// the dam break with c0 = 3 x its free-fall speed is warned about before it
+/// runs, and its fluid is compressed by more than 1 % on average (the warning's
+/// claim); with the default 10 x there is no warning and the mean density
+/// deviation stays under 1 %. Measured over t < 0.6 s at dx = a/20.
+#[test]
+fn a_sound_speed_too_low_is_warned_and_compresses_the_fluid() {
+    let mean_deviation = |factor: f64| -> (Vec<String>, f64) {
+        let case = common::load(
+            "dam_break.toml",
+            &[
+                "resolution.dx=0.05",
+                "time.end=0.6",
+                &format!("fluid.c0_factor={factor}"),
+            ],
+        );
+        let warnings = case.warnings();
+        let mut sim = Simulation::new(&case).unwrap();
+        let rho0 = case.fluid.rho0;
+        let mut worst: f64 = 0.0;
+        while sim.time < 0.6 {
+            sim.step().unwrap();
+            let p = &sim.particles;
+            let (mut sum, mut n) = (0.0, 0);
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Fluid {
+                    sum += (p.rho[i] / rho0 - 1.0).abs();
+                    n += 1;
+                }
+            }
+            worst = worst.max(sum / n as f64);
+        }
+        (warnings, worst)
+    };
+    let (w3, d3) = mean_deviation(3.0);
+    let (w10, d10) = mean_deviation(10.0);
+    println!(
+        "c0 = 3 x: mean density deviation up to {:.2} %, warnings {w3:?}; c0 = 10 x: {:.2} %, warnings {w10:?}",
+        100.0 * d3,
+        100.0 * d10
+    );
+    assert!(
+        w3.iter().any(|w| w.starts_with("fluid.c0")),
+        "no warning at 3 x"
+    );
+    assert!(w10.is_empty(), "warned at 10 x: {w10:?}");
+    assert!(d3 > 0.01, "3 x compresses by only {d3}");
+    assert!(d10 < 0.01, "10 x compresses by {d10}");
+}
