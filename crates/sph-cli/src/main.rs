@@ -179,6 +179,20 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
             b.keel.y,
             b.probes.len()
         );
+        let c = &b.config;
+        if let (sph_core::config::MotionKind::Free, Some(m)) = (c.motion, c.mass) {
+            let free: Vec<&str> = c.free.iter().map(|d| d.name()).collect();
+            let cm = c.centre_of_mass();
+            println!(
+                "free body   mass {m} kg/m, free [{}], centre of mass ({:.4}, {:.4}) from the keel, \
+                 initial speed {} m/s down, released at {} s",
+                free.join(", "),
+                cm[0],
+                cm[1],
+                c.speed,
+                c.release_time
+            );
+        }
     }
     println!(
         "first dt    {:.3e} s (acoustic {:.3e}, force {:.3e}, viscous {:.3e})",
