@@ -132,31 +132,30 @@ pub mod zhao1996 {
         (0.025, 1900.0, 2800.0),
     ];
 
-    fn interp(t: f64, ts: &[f64], ys: &[f64]) -> f64 {
-        let k = ts.partition_point(|&x| x <= t).clamp(1, ts.len() - 1);
-        let s = ((t - ts[k - 1]) / (ts[k] - ts[k - 1])).clamp(0.0, 1.0);
-        ys[k - 1] + s * (ys[k] - ys[k - 1])
+    /// Linear interpolation at t in a table of `n` points (t_k, y_k), held
+    /// constant outside it.
+    fn interp(t: f64, n: usize, at: impl Fn(usize) -> (f64, f64)) -> f64 {
+        let k = (1..n - 1).find(|&k| at(k).0 > t).unwrap_or(n - 1);
+        let ((t0, y0), (t1, y1)) = (at(k - 1), at(k));
+        let s = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+        y0 + s * (y1 - y0)
     }
 
     /// Measured force per metre of span at t (N/m), linear between the points.
     pub fn force_per_metre(t: f64) -> f64 {
-        let ts: Vec<f64> = SECTION_FORCE.iter().map(|r| r.0).collect();
-        let fs: Vec<f64> = SECTION_FORCE.iter().map(|r| r.1 / SECTION).collect();
-        interp(t, &ts, &fs)
+        let f = |k: usize| (SECTION_FORCE[k].0, SECTION_FORCE[k].1 / SECTION);
+        interp(t, SECTION_FORCE.len(), f)
     }
 
     /// The paper's nonlinear 2D force per metre at t (N/m).
     pub fn force_2d_per_metre(t: f64) -> f64 {
-        let ts: Vec<f64> = SECTION_FORCE.iter().map(|r| r.0).collect();
-        let fs: Vec<f64> = SECTION_FORCE.iter().map(|r| r.2 / SECTION).collect();
-        interp(t, &ts, &fs)
+        let f = |k: usize| (SECTION_FORCE[k].0, SECTION_FORCE[k].2 / SECTION);
+        interp(t, SECTION_FORCE.len(), f)
     }
 
     /// Measured velocity at t (m/s, downward).
     pub fn velocity(t: f64) -> f64 {
-        let ts: Vec<f64> = VELOCITY.iter().map(|r| r.0).collect();
-        let vs: Vec<f64> = VELOCITY.iter().map(|r| r.1).collect();
-        interp(t, &ts, &vs)
+        interp(t, VELOCITY.len(), |k| VELOCITY[k])
     }
 
     /// The velocity a strictly 2D body of 241 kg/m would have under the measured

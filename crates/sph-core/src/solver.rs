@@ -75,11 +75,7 @@ impl Simulation {
             time: 0.0,
             step: 0,
             dt: 0.0,
-            limits: StepLimits {
-                acoustic: 0.0,
-                force: 0.0,
-                viscous: 0.0,
-            },
+            limits: StepLimits::default(),
             pressure: vec![0.0; n],
             cells: CellList::default(),
             order: Vec::with_capacity(n),
@@ -399,7 +395,7 @@ impl Simulation {
 /// What one step hands to the next: restoring it into a simulation of the same
 /// case continues the run bit for bit (the particles are kept in the solver's
 /// own cell order, so sums run in the same order).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct State {
     pub time: f64,
     pub step: u64,
@@ -417,17 +413,9 @@ pub struct State {
 impl Simulation {
     /// A copy of the state between two steps.
     pub fn state(&self) -> State {
-        State {
-            time: self.time,
-            step: self.step,
-            dt: self.dt,
-            limits: self.limits,
-            particles: self.particles.clone(),
-            pressure: self.pressure.clone(),
-            body: self.body.as_ref().map(|b| (b.keel, b.theta, b.kin)),
-            body_force: self.body_force,
-            body_moment: self.body_moment,
-        }
+        let mut s = State::default();
+        self.save_state_into(&mut s);
+        s
     }
 
     /// Copy the state into `s`, reusing its buffers (cheap enough to do every

@@ -6,7 +6,7 @@
 
 use crate::params::Params;
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepLimits {
     pub acoustic: f64,
     pub force: f64,

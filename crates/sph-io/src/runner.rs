@@ -417,17 +417,16 @@ fn run_in_pool(
         }
         if let Err(e) = sim.step() {
             status = "unstable";
-            message = e.to_string();
+            message = format!(
+                "{e}; the last frame is the last good state (step {}, t = {:.6e} s)",
+                last_good.step, last_good.time
+            );
             let written = index.last().map_or(f64::MIN, |f| f.time);
             if last_good.time > written {
-                sim.restore(last_good.clone()).expect("a state of this run");
+                sim.restore(last_good).expect("a state of this run");
                 write_frame(&sim, &mut w, &mut index)?;
             }
             w.mark_last_good().map_err(|e| werr(&h5_path, e))?;
-            message.push_str(&format!(
-                "; the last frame is the last good state (step {}, t = {:.6e} s)",
-                last_good.step, last_good.time
-            ));
             break;
         }
         let at_frame = sim.time >= t_frame * (1.0 - 1e-12);
