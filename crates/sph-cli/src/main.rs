@@ -140,11 +140,18 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
     if !case.scene.description.is_empty() {
         println!("            {}", case.scene.description);
     }
-    let nb = parts.count(Kind::Body);
-    println!(
-        "particles   {nf} fluid, {nw} wall, {nb} body, {} in all",
-        nf + nw + nb
-    );
+    let (nb, na) = (parts.count(Kind::Body), parts.count(Kind::Air));
+    if na > 0 {
+        println!(
+            "particles   {nf} water, {na} air, {nw} wall, {nb} body, {} in all",
+            nf + na + nw + nb
+        );
+    } else {
+        println!(
+            "particles   {nf} fluid, {nw} wall, {nb} body, {} in all",
+            nf + nw + nb
+        );
+    }
 
     println!(
         "dx, h       {} m, {} m (h/dx = {}), kernel {:?}",
@@ -163,6 +170,21 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
     );
     println!("physics     alpha {}, nu {}, xsph eps {}, density diffusion {:?} (delta {}), walls {:?} {:?}",
         prm.alpha, prm.nu, prm.xsph_eps, prm.diffusion, prm.delta, prm.wall_model, prm.wall_slip);
+    if let (Some(a), Some(c)) = (&prm.air, &case.air) {
+        println!(
+            "air         rho0 {} kg/m^3, gamma {}, c0 {:.3} m/s{}, nu {} m^2/s, layer {} m{}, {} region(s); \
+             time step from c = {:.3} m/s",
+            a.eos.rho0,
+            a.eos.gamma,
+            a.eos.c0,
+            if c.c0.is_some() { " (given)" } else { " (the water's)" },
+            a.nu,
+            c.layer,
+            c.width.map_or(String::new(), |w| format!(" x {w} m")),
+            c.region.len(),
+            prm.c_max()
+        );
+    }
     for z in &prm.damping {
         println!(
             "damping     {:?}: width {:.4} m, sigma_max {:.4e} 1/s, profile (d/L)^{}",

@@ -38,6 +38,10 @@ pub struct Case {
     pub physics: Physics,
     #[serde(default)]
     pub fluid: Fluid,
+    /// An air phase: present, the run is two-phase; absent (the default), the
+    /// water's free surface is at zero pressure and nothing models the air.
+    #[serde(default)]
+    pub air: Option<Air>,
     pub time: Time,
     #[serde(default)]
     pub output: Output,
@@ -230,6 +234,81 @@ pub struct Fluid {
     /// Expected fastest flow speed (m/s); default sqrt(2 g H) with H the highest water.
     #[serde(default)]
     pub max_speed: Option<f64>,
+}
+
+/// The light phase of a two-phase run: where the air is, and its own equation
+/// of state and viscosity (terms/ and interaction.rs give the formulation).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Air {
+    /// Thickness (m) of an air layer on the highest water surface; 0: none.
+    #[serde(default)]
+    pub layer: f64,
+    /// Width (m) of the layer, centred on the body's keel (or the tank's middle);
+    /// default: the tank's whole width.
+    #[serde(default)]
+    pub width: Option<f64>,
+    /// Further air: boxes (`x`, `y`) or circles (`center`, `radius`), carved out
+    /// of the water they overlap.
+    #[serde(default)]
+    pub region: Vec<AirRegion>,
+    /// Reference density (kg/m^3), air at 20 C.
+    #[serde(default = "default_air_rho0")]
+    pub rho0: f64,
+    /// Exponent of the air's Tait law (adiabatic air: 1.4).
+    #[serde(default = "default_air_gamma")]
+    pub gamma: f64,
+    /// Speed of sound (m/s); default the water's c0 (one sound speed for both
+    /// phases, Rezavand et al. 2020: the time step stays the water's). With
+    /// 343 m/s, B = rho0 c0^2 / gamma = 1.0e5 Pa and the law is the adiabatic gas.
+    #[serde(default)]
+    pub c0: Option<f64>,
+    /// Kinematic viscosity (m^2/s), air at 20 C.
+    #[serde(default = "default_air_nu")]
+    pub nu: f64,
+}
+
+/// A region of air: a box or a circle.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct AirRegion {
+    #[serde(default)]
+    pub x: Option<[f64; 2]>,
+    #[serde(default)]
+    pub y: Option<[f64; 2]>,
+    #[serde(default)]
+    pub center: Option<[f64; 2]>,
+    #[serde(default)]
+    pub radius: Option<f64>,
+}
+
+impl AirRegion {
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        match (self.x, self.y, self.center, self.radius) {
+            (Some(x), Some(y), _, _) => p[0] >= x[0] && p[0] < x[1] && p[1] >= y[0] && p[1] < y[1],
+            (_, _, Some(c), Some(r)) => (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) < r * r,
+            _ => false,
+        }
+    }
+
+    /// The bounding box [x0, x1, y0, y1].
+    pub fn bounds(&self) -> [f64; 4] {
+        match (self.x, self.y, self.center, self.radius) {
+            (Some(x), Some(y), _, _) => [x[0], x[1], y[0], y[1]],
+            (_, _, Some(c), Some(r)) => [c[0] - r, c[0] + r, c[1] - r, c[1] + r],
+            _ => [0.0; 4],
+        }
+    }
+}
+
+fn default_air_rho0() -> f64 {
+    1.204
+}
+fn default_air_gamma() -> f64 {
+    1.4
+}
+fn default_air_nu() -> f64 {
+    1.5e-5
 }
 
 fn default_rho0() -> f64 {
@@ -650,9 +729,11 @@ impl Case {
                 width: Some(w),
                 depth: Some(d),
             };
+            let above = body.knuckle_rise() + body.side_height + body.half_breadth;
+            let air = self.air.as_ref().map_or(0.0, |a| a.layer);
             self.tank = Some(Tank {
                 width: w,
-                height: d + body.knuckle_rise() + body.side_height + body.half_breadth,
+                height: d + above.max(air),
                 walls: default_walls(),
                 layers: None,
             });
@@ -679,6 +760,141 @@ impl Case {
             self.time.end = Some(c_end / (body.kappa() * body.speed));
         }
         Ok(())
+    }
+
+    fn validate_air(&self, a: &Air, tank: &Tank) -> Result<(), CaseError> {
+        let dx = self.resolution.dx;
+        non_negative("air.layer", a.layer)?;
+        if let Some(w) = a.width {
+            positive("air.width", w)?;
+        }
+        positive("air.rho0", a.rho0)?;
+        if a.rho0 >= self.fluid.rho0 {
+            return Err(CaseError::new(
+                "air.rho0",
+                format!(
+                    "{} kg/m^3 is not lighter than the water ({} kg/m^3)",
+                    a.rho0, self.fluid.rho0
+                ),
+            ));
+        }
+        if !(a.gamma.is_finite() && a.gamma >= 1.0) {
+            return Err(CaseError::new(
+                "air.gamma",
+                format!("must be at least 1, got {}", a.gamma),
+            ));
+        }
+        if let Some(c) = a.c0 {
+            positive("air.c0", c)?;
+        }
+        non_negative("air.nu", a.nu)?;
+        if self.physics.wall_model != WallModel::Adami {
+            return Err(CaseError::new(
+                "physics.wall_model",
+                "a two-phase run needs \"adami\" walls: a DBC wall takes its pressure from \
+                 the water's equation of state and would repel the air a thousand times too hard",
+            ));
+        }
+        if a.layer == 0.0 && a.region.is_empty() {
+            return Err(CaseError::new(
+                "air",
+                "has no air: give air.layer or an [[air.region]]",
+            ));
+        }
+        if a.layer > 0.0 {
+            if a.layer < dx {
+                return Err(CaseError::new(
+                    "air.layer",
+                    format!("{} m is thinner than one spacing dx = {dx}", a.layer),
+                ));
+            }
+            let top = self.water_top() + a.layer;
+            if top > tank.height * (1.0 + 1e-9) {
+                return Err(CaseError::new(
+                    "air.layer",
+                    format!(
+                        "the layer's top at {top} m is above the tank's walls ({} m high)",
+                        tank.height
+                    ),
+                ));
+            }
+        }
+        let eps = 1e-9 * (tank.width + tank.height);
+        for (i, r) in a.region.iter().enumerate() {
+            let key = |k: &str| format!("air.region[{i}].{k}");
+            match (r.x, r.y, r.center, r.radius) {
+                (Some(x), Some(y), None, None) => {
+                    finite(&key("x"), &x)?;
+                    finite(&key("y"), &y)?;
+                    if x[1] - x[0] < dx || y[1] - y[0] < dx {
+                        return Err(CaseError::new(
+                            key("x"),
+                            format!("box {x:?} x {y:?} is empty or thinner than dx = {dx}"),
+                        ));
+                    }
+                }
+                (None, None, Some(c), Some(rad)) => {
+                    finite(&key("center"), &c)?;
+                    positive(&key("radius"), rad)?;
+                    if rad < dx {
+                        return Err(CaseError::new(
+                            key("radius"),
+                            format!("{rad} m is under one spacing dx = {dx}"),
+                        ));
+                    }
+                }
+                _ => {
+                    return Err(CaseError::new(
+                        key("x"),
+                        "give a box (x and y) or a circle (center and radius), not both or part",
+                    ))
+                }
+            }
+            let [x0, x1, y0, y1] = r.bounds();
+            if x0 < -eps || y0 < -eps || x1 > tank.width + eps || y1 > tank.height + eps {
+                return Err(CaseError::new(
+                    key(if r.center.is_some() { "center" } else { "x" }),
+                    format!(
+                        "region [{x0}, {x1}] x [{y0}, {y1}] lies outside the tank [0, {}] x [0, {}]",
+                        tank.width, tank.height
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The air layer's box [x0, x1, y0, y1] on the highest water surface, if any.
+    pub fn air_layer(&self) -> Option<[f64; 4]> {
+        let a = self.air.as_ref().filter(|a| a.layer > 0.0)?;
+        let tank = self.tank();
+        let mid = self
+            .body
+            .as_ref()
+            .and_then(|b| b.keel)
+            .map_or(0.5 * tank.width, |k| k[0]);
+        let (x0, x1) = match a.width {
+            Some(w) => ((mid - 0.5 * w).max(0.0), (mid + 0.5 * w).min(tank.width)),
+            None => (0.0, tank.width),
+        };
+        let top = self.water_top();
+        Some([x0, x1, top, top + a.layer])
+    }
+
+    /// Whether a point is in the air (layer or regions) of a two-phase case.
+    pub fn in_air(&self, p: [f64; 2]) -> bool {
+        let Some(a) = &self.air else {
+            return false;
+        };
+        let in_layer = self
+            .air_layer()
+            .is_some_and(|b| p[0] >= b[0] && p[0] < b[1] && p[1] >= b[2] && p[1] < b[3]);
+        in_layer || a.region.iter().any(|r| r.contains(p))
+    }
+
+    /// The air's speed of sound: given, or the water's.
+    pub fn air_c0(&self) -> Option<f64> {
+        self.air.as_ref().map(|a| a.c0.unwrap_or_else(|| self.c0()))
     }
 
     /// The symmetry plane's x, when enabled.
@@ -833,6 +1049,9 @@ impl Case {
                 "fluid.max_speed",
                 "is needed to set c0 when gravity is zero (or give fluid.c0)",
             ));
+        }
+        if let Some(a) = &self.air {
+            self.validate_air(a, tank)?;
         }
         let t = &self.time;
         positive("time.end", end)?;
@@ -1019,7 +1238,30 @@ impl Case {
         let walls = self.tank.as_ref().map_or(0.0, |t| {
             2.0 * (t.width + t.height) / dx * self.wall_layers() as f64
         });
-        water + walls
+        // Air: the layer, and the regions (an over-estimate where they are carved
+        // out of water).
+        let air = self.air.as_ref().map_or(0.0, |a| {
+            let layer = self
+                .tank
+                .as_ref()
+                .and(self.air_layer())
+                .map_or(0.0, |b| (b[1] - b[0]) * (b[3] - b[2]));
+            let regions: f64 = a
+                .region
+                .iter()
+                .map(|r| {
+                    let [x0, x1, y0, y1] = r.bounds();
+                    let box_area = (x1 - x0) * (y1 - y0);
+                    if r.radius.is_some() {
+                        box_area * std::f64::consts::FRAC_PI_4
+                    } else {
+                        box_area
+                    }
+                })
+                .sum();
+            (layer + regions) / (dx * dx)
+        });
+        water + walls + air
     }
 
     /// Layers of body particles: given, or enough to fill the kernel support.

@@ -74,9 +74,14 @@ pub fn zones(case: &Case) -> Vec<Zone> {
         .collect()
 }
 
-/// Relax the fluid in the zones over one step dt. `rho_ref(p)` is the reference
-/// density at a point.
-pub fn apply(zones: &[Zone], pt: &mut Particles, dt: f64, rho_ref: &(dyn Fn(&Vec2) -> f64 + Sync)) {
+/// Relax the fluid in the zones over one step dt. `rho_ref(k, p)` is the
+/// reference density of phase k at a point.
+pub fn apply(
+    zones: &[Zone],
+    pt: &mut Particles,
+    dt: f64,
+    rho_ref: &(dyn Fn(Kind, &Vec2) -> f64 + Sync),
+) {
     if zones.is_empty() {
         return;
     }
@@ -86,14 +91,14 @@ pub fn apply(zones: &[Zone], pt: &mut Particles, dt: f64, rho_ref: &(dyn Fn(&Vec
         .zip(pt.pos.par_iter())
         .zip(pt.kind.par_iter())
         .for_each(|(((v, rho), x), k)| {
-            if *k != Kind::Fluid {
+            if !k.is_fluid() {
                 return;
             }
             let sigma = zones.iter().map(|z| z.sigma(x)).fold(0.0, f64::max);
             if sigma > 0.0 {
                 let f = (-sigma * dt).exp();
                 *v *= f;
-                let r0 = rho_ref(x);
+                let r0 = rho_ref(*k, x);
                 *rho = r0 + (*rho - r0) * f;
             }
         });

@@ -21,7 +21,7 @@ where
 /// Kinetic energy of the fluid, sum 1/2 m |v|^2 (J per metre of span).
 pub fn kinetic_energy(p: &Particles) -> f64 {
     deterministic_sum(p.len(), |i| {
-        if p.kind[i] == Kind::Fluid {
+        if p.kind[i].is_fluid() {
             0.5 * p.mass[i] * p.vel[i].norm_squared()
         } else {
             0.0
@@ -29,12 +29,12 @@ pub fn kinetic_energy(p: &Particles) -> f64 {
     })
 }
 
-/// Largest |rho/rho0 - 1| over the fluid.
-pub fn max_density_error(p: &Particles, rho0: f64) -> f64 {
+/// Largest |rho/rho0 - 1| over the fluid, rho0 that of each particle's phase.
+pub fn max_density_error(p: &Particles, rho0: &(dyn Fn(Kind) -> f64 + Sync)) -> f64 {
     (0..p.len())
         .into_par_iter()
-        .filter(|&i| p.kind[i] == Kind::Fluid)
-        .map(|i| (p.rho[i] / rho0 - 1.0).abs())
+        .filter(|&i| p.kind[i].is_fluid())
+        .map(|i| (p.rho[i] / rho0(p.kind[i]) - 1.0).abs())
         .reduce(|| 0.0, f64::max)
 }
 
@@ -42,7 +42,7 @@ pub fn max_density_error(p: &Particles, rho0: f64) -> f64 {
 pub fn max_speed_and_acc(p: &Particles) -> (f64, f64) {
     (0..p.len())
         .into_par_iter()
-        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .filter(|&i| p.kind[i].is_fluid())
         .map(|i| (p.vel[i].norm_squared(), p.acc[i].norm_squared()))
         .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)))
         .map_sqrt()
@@ -92,10 +92,10 @@ fn describe(o: &[Offender], count: usize) -> String {
 }
 
 /// Check the fluid state after a step: non-finite values, or density outside
-/// [lo, hi] x rho0. Returns the first failing check.
+/// [lo, hi] x rho0 (of the particle's phase). Returns the first failing check.
 pub fn check_state(
     p: &Particles,
-    rho0: f64,
+    rho0: &(dyn Fn(Kind) -> f64 + Sync),
     band: (f64, f64),
     bounds: &crate::params::Bounds,
     step: u64,
@@ -136,14 +136,14 @@ pub fn check_state(
     report(
         &format!("density outside [{}, {}] x rho0", band.0, band.1),
         &|i| {
-            let r = p.rho[i] / rho0;
-            (p.kind[i] == Kind::Fluid && !(band.0..=band.1).contains(&r)).then_some(p.rho[i])
+            let k = p.kind[i];
+            (k.is_fluid() && !(band.0..=band.1).contains(&(p.rho[i] / rho0(k)))).then_some(p.rho[i])
         },
     )?;
     // A fluid particle past the middle of a wall (or across the symmetry plane)
     // has gone through it; the value reported is its speed.
     report(
         "fluid particle through a wall or out of the tank (value: its speed)",
-        &|i| (p.kind[i] == Kind::Fluid && !bounds.contains(&p.pos[i])).then(|| p.vel[i].norm()),
+        &|i| (p.kind[i].is_fluid() && !bounds.contains(&p.pos[i])).then(|| p.vel[i].norm()),
     )
 }

@@ -7,9 +7,19 @@
 //! the loop is parallel without atomics and its result does not depend on the
 //! number of threads. With a symmetry plane, the neighbours include the mirror
 //! images of the particles near it (`CellList::for_each_neighbour`).
+//!
+//! Two-phase runs (Colagrossi & Landrini 2003): the pressure term is the same
+//! symmetric (p_a + p_b) form within a phase and takes the density-weighted
+//! pair pressure across the interface (`pressure::interface`); continuity takes
+//! the neighbour's volume; walls show the air a pressure extrapolated from the
+//! air alone (walls.rs); the
+//! viscosity takes the harmonic mean of the two phases' viscosities, and density
+//! diffusion and XSPH act only between particles of one phase (across the
+//! interface they would smear the thousandfold density jump).
 
 use crate::cells::{CellList, Mirror};
 use crate::config::{DensityDiffusion, WallModel, WallSlip};
+use crate::eos::Tait;
 use crate::params::Params;
 use crate::particles::{Kind, Vec2};
 use crate::terms::{continuity, diffusion, pressure, viscosity, xsph};
@@ -21,6 +31,8 @@ pub struct Fields<'a> {
     pub vel: &'a [Vec2],
     pub rho: &'a [f64],
     pub p: &'a [f64],
+    /// The pressure a wall particle shows the air (two-phase; else `p`).
+    pub p_air: &'a [f64],
     pub mass: &'a [f64],
     pub kind: &'a [Kind],
     /// Velocity a wall particle shows to the viscous term (no-slip ghost velocity).
@@ -36,13 +48,51 @@ fn seen(v: &Vec2, mirrored: bool, m: Option<&Mirror>) -> Vec2 {
     }
 }
 
+/// Viscous acceleration of a by b: laminar and artificial, with `kb` the phase
+/// whose viscosity b shows (a wall shows a's own). `vv` is v_a minus the
+/// velocity b shows (a wall's ghost velocity).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn viscous(
+    prm: &Params,
+    ka: Kind,
+    kb: Kind,
+    m_b: f64,
+    rho_a: f64,
+    rho_b: f64,
+    r_ab: &Vec2,
+    vv: &Vec2,
+    grad: &Vec2,
+) -> Vec2 {
+    let mut acc = Vec2::zeros();
+    let eta2 = prm.eta2;
+    if prm.air.is_none() {
+        if prm.nu > 0.0 {
+            acc += viscosity::laminar(m_b, prm.nu, rho_a, rho_b, r_ab, vv, grad, eta2);
+        }
+        if prm.alpha > 0.0 {
+            acc += viscosity::artificial(
+                m_b, prm.alpha, prm.eos.c0, prm.h, rho_a, rho_b, r_ab, vv, grad, eta2,
+            );
+        }
+    } else {
+        let mu = viscosity::harmonic(prm.mu(ka), prm.mu(kb));
+        if mu > 0.0 {
+            acc += viscosity::laminar_mu(m_b, mu, rho_a, rho_b, r_ab, vv, grad, eta2);
+        }
+        if prm.alpha > 0.0 {
+            let c = 0.5 * (prm.c0_of(ka) + prm.c0_of(kb));
+            acc +=
+                viscosity::artificial(m_b, prm.alpha, c, prm.h, rho_a, rho_b, r_ab, vv, grad, eta2);
+        }
+    }
+    acc
+}
+
 /// The momentum pass: pressure gradient, viscosity, gravity and the XSPH
 /// correction, at the mid-step state (x^{n+1/2}, rho^{n+1/2}, v^n).
 pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph_out: &mut [Vec2]) {
     let s2 = prm.kernel.support().powi(2);
-    let h = prm.h;
-    let c0 = prm.eos.c0;
-    let eta2 = prm.eta2;
     let g = prm.gravity;
     let no_slip = prm.wall_slip == WallSlip::NoSlip;
     let use_xsph = prm.xsph_eps > 0.0;
@@ -52,7 +102,8 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
         .zip(xsph_out.par_iter_mut())
         .enumerate()
         .for_each(|(a, (acc_a, xsph_a))| {
-            if f.kind[a] != Kind::Fluid {
+            let ka = f.kind[a];
+            if !ka.is_fluid() {
                 *acc_a = Vec2::zeros();
                 *xsph_a = Vec2::zeros();
                 return;
@@ -66,37 +117,55 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
                 }
                 let (w, fk) = prm.kernel.w_f(r2.sqrt());
                 let grad = r_ab * fk;
-                let (m_b, rho_b) = (f.mass[b], f.rho[b]);
-                let fluid_b = f.kind[b] == Kind::Fluid;
+                let (m_b, rho_b, kb) = (f.mass[b], f.rho[b], f.kind[b]);
+                let fluid_b = kb.is_fluid();
 
-                acc += pressure::pressure(m_b, p_a, f.p[b], rho_a, rho_b, &grad);
+                let p_b = if ka == Kind::Air && !fluid_b {
+                    f.p_air[b]
+                } else {
+                    f.p[b]
+                };
+                acc += if fluid_b && kb != ka {
+                    pressure::interface(m_b, p_a, p_b, rho_a, rho_b, &grad)
+                } else {
+                    pressure::pressure(m_b, p_a, p_b, rho_a, rho_b, &grad)
+                };
 
                 // Viscosity: fluid pairs, and walls only when no-slip (ghost velocity).
-                let v_visc = if fluid_b {
-                    Some(va - seen(&f.vel[b], m, mirror))
+                if fluid_b {
+                    let vv = va - seen(&f.vel[b], m, mirror);
+                    acc += viscous(prm, ka, kb, m_b, rho_a, rho_b, &r_ab, &vv, &grad);
+                    if use_xsph && kb == ka {
+                        xs -= xsph::xsph(m_b, rho_a, rho_b, &vv, w);
+                    }
                 } else if no_slip {
-                    Some(va - seen(&f.ghost[b], m, mirror))
-                } else {
-                    None
-                };
-                if let Some(vv) = v_visc {
-                    if prm.nu > 0.0 {
-                        acc +=
-                            viscosity::laminar(m_b, prm.nu, rho_a, rho_b, &r_ab, &vv, &grad, eta2);
-                    }
-                    if prm.alpha > 0.0 {
-                        acc += viscosity::artificial(
-                            m_b, prm.alpha, c0, h, rho_a, rho_b, &r_ab, &vv, &grad, eta2,
-                        );
-                    }
-                }
-                if fluid_b && use_xsph {
-                    xs -= xsph::xsph(m_b, rho_a, rho_b, &(va - seen(&f.vel[b], m, mirror)), w);
+                    let vv = va - seen(&f.ghost[b], m, mirror);
+                    acc += viscous(prm, ka, ka, m_b, rho_a, rho_b, &r_ab, &vv, &grad);
                 }
             });
             *acc_a = acc + g;
             *xsph_a = xs * prm.xsph_eps;
         });
+}
+
+/// Per-phase constants of density diffusion: delta h c0, rho0, gamma, rho0 / B.
+#[derive(Clone, Copy)]
+struct Diffusivity {
+    delta_h_c0: f64,
+    rho0: f64,
+    gamma: f64,
+    rho0_over_b: f64,
+}
+
+impl Diffusivity {
+    fn of(prm: &Params, eos: &Tait) -> Self {
+        Diffusivity {
+            delta_h_c0: prm.delta * prm.h * eos.c0,
+            rho0: eos.rho0,
+            gamma: eos.gamma,
+            rho0_over_b: eos.rho0 / eos.b,
+        }
+    }
 }
 
 /// The density pass: continuity and density diffusion, at (x^{n+1}, v^{n+1}).
@@ -113,54 +182,60 @@ pub fn density_rate(
     let s2 = prm.kernel.support().powi(2);
     let eta2 = prm.eta2;
     let g = prm.gravity;
-    let delta_h_c0 = prm.delta * prm.h * prm.eos.c0;
-    let rho0_over_b = prm.eos.rho0 / prm.eos.b;
+    let water = Diffusivity::of(prm, &prm.eos);
+    let air = prm.air.map(|a| Diffusivity::of(prm, &a.eos));
+    let two_phase = air.is_some();
     let dbc = prm.wall_model == WallModel::Dbc;
     let mirror = prm.mirror.as_ref();
 
     drho.par_iter_mut().enumerate().for_each(|(a, drho_a)| {
-        let fluid_a = f.kind[a] == Kind::Fluid;
+        let ka = f.kind[a];
+        let fluid_a = ka.is_fluid();
         if !fluid_a && !dbc {
             *drho_a = 0.0;
             return;
         }
+        let d = match (ka, air) {
+            (Kind::Air, Some(d)) => d,
+            _ => water,
+        };
         let (pa, va, rho_a) = (f.pos[a], f.vel[a], f.rho[a]);
         let mut dr = 0.0;
         cells.for_each_neighbour(f.pos, &pa, s2, mirror, |b, r_ab, r2, m| {
-            let fluid_b = f.kind[b] == Kind::Fluid;
+            let kb = f.kind[b];
+            let fluid_b = kb.is_fluid();
             if (b == a && !m) || (!fluid_a && !fluid_b) {
                 return;
             }
             let grad = r_ab * prm.kernel.f(r2.sqrt());
-            let m_b = f.mass[b];
-            dr += continuity::continuity(m_b, &(va - seen(&f.vel[b], m, mirror)), &grad);
-            if fluid_a && fluid_b {
-                let rho_b = f.rho[b];
+            let (m_b, rho_b) = (f.mass[b], f.rho[b]);
+            let v_ab = va - seen(&f.vel[b], m, mirror);
+            dr += if two_phase {
+                continuity::continuity_volume(rho_a, m_b, rho_b, &v_ab, &grad)
+            } else {
+                continuity::continuity(m_b, &v_ab, &grad)
+            };
+            if fluid_a && kb == ka {
+                let dhc = d.delta_h_c0;
                 match prm.diffusion {
                     DensityDiffusion::None => {}
                     DensityDiffusion::Molteni => {
-                        dr += diffusion::molteni(
-                            delta_h_c0, rho_a, rho_b, 0.0, m_b, &r_ab, &grad, eta2,
-                        );
+                        dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, m_b, &r_ab, &grad, eta2);
                     }
                     DensityDiffusion::Fourtakas => {
                         let rho_h = diffusion::hydrostatic_difference(
-                            prm.eos.rho0,
-                            prm.eos.gamma,
-                            rho0_over_b,
+                            d.rho0,
+                            d.gamma,
+                            d.rho0_over_b,
                             g.dot(&r_ab),
                         );
-                        dr += diffusion::molteni(
-                            delta_h_c0, rho_a, rho_b, rho_h, m_b, &r_ab, &grad, eta2,
-                        );
+                        dr += diffusion::molteni(dhc, rho_a, rho_b, rho_h, m_b, &r_ab, &grad, eta2);
                     }
                     DensityDiffusion::Antuono => {
                         let g_b = seen(&grad_rho[b], m, mirror);
-                        dr += diffusion::molteni(
-                            delta_h_c0, rho_a, rho_b, 0.0, m_b, &r_ab, &grad, eta2,
-                        );
+                        dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, m_b, &r_ab, &grad, eta2);
                         dr += diffusion::antuono_correction(
-                            delta_h_c0,
+                            dhc,
                             &grad_rho[a],
                             &g_b,
                             m_b,
@@ -176,18 +251,19 @@ pub fn density_rate(
 }
 
 /// Renormalised density gradients of the fluid (Antuono et al. 2010), over
-/// fluid neighbours only.
+/// neighbours of the particle's own phase only.
 pub fn density_gradients(prm: &Params, cells: &CellList, f: &Fields, out: &mut [Vec2]) {
     let s2 = prm.kernel.support().powi(2);
     let mirror = prm.mirror.as_ref();
     out.par_iter_mut().enumerate().for_each(|(a, g_a)| {
-        if f.kind[a] != Kind::Fluid {
+        let ka = f.kind[a];
+        if !ka.is_fluid() {
             *g_a = Vec2::zeros();
             return;
         }
         let (mut mat, mut g) = ([0.0; 4], Vec2::zeros());
         cells.for_each_neighbour(f.pos, &f.pos[a], s2, mirror, |b, r_ab, r2, m| {
-            if f.kind[b] != Kind::Fluid || (b == a && !m) {
+            if f.kind[b] != ka || (b == a && !m) {
                 return;
             }
             let grad = r_ab * prm.kernel.f(r2.sqrt());
@@ -219,26 +295,18 @@ pub fn body_force(prm: &Params, cells: &CellList, f: &Fields, centre: Vec2) -> (
             // Pairs seen from the fluid side: r_fw = x_f - x_w. The body particle's
             // neighbours include images of fluid across the plane, which act on it too.
             cells.for_each_neighbour(f.pos, &f.pos[w], s2, mirror, |b, r_wf, r2, m| {
-                if f.kind[b] != Kind::Fluid {
+                let kf = f.kind[b];
+                if !kf.is_fluid() {
                     return;
                 }
                 let r_fw = -r_wf;
                 let grad = r_fw * prm.kernel.f(r2.sqrt());
                 let (m_w, rho_w, rho_f) = (f.mass[w], f.rho[w], f.rho[b]);
-                let mut a = pressure::pressure(m_w, f.p[b], f.p[w], rho_f, rho_w, &grad);
+                let p_w = if kf == Kind::Air { f.p_air[w] } else { f.p[w] };
+                let mut a = pressure::pressure(m_w, f.p[b], p_w, rho_f, rho_w, &grad);
                 if no_slip {
                     let vv = seen(&f.vel[b], m, mirror) - f.ghost[w];
-                    if prm.nu > 0.0 {
-                        a += viscosity::laminar(
-                            m_w, prm.nu, rho_f, rho_w, &r_fw, &vv, &grad, prm.eta2,
-                        );
-                    }
-                    if prm.alpha > 0.0 {
-                        a += viscosity::artificial(
-                            m_w, prm.alpha, prm.eos.c0, prm.h, rho_f, rho_w, &r_fw, &vv, &grad,
-                            prm.eta2,
-                        );
-                    }
+                    a += viscous(prm, kf, kf, m_w, rho_f, rho_w, &r_fw, &vv, &grad);
                 }
                 fw -= a * f.mass[b];
             });

@@ -3,7 +3,7 @@
 use crate::config::{Case, DensityDiffusion, WallModel, WallSlip};
 use crate::eos::Tait;
 use crate::kernel::Kernel;
-use crate::particles::Vec2;
+use crate::particles::{Kind, Vec2};
 
 #[derive(Debug, Clone)]
 pub struct Params {
@@ -37,6 +37,18 @@ pub struct Params {
     /// Where fluid may be: a particle outside has gone through a wall or out of
     /// the tank.
     pub bounds: Bounds,
+    /// The air phase of a two-phase run.
+    pub air: Option<AirPhase>,
+}
+
+/// The light phase: its own equation of state and viscosity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AirPhase {
+    pub eos: Tait,
+    pub nu: f64,
+    /// Top of the air layer (m): the air's hydrostatic reference (its free
+    /// surface, at zero gauge pressure).
+    pub top: f64,
 }
 
 /// The region fluid particles may occupy: the tank, with half the wall
@@ -84,12 +96,68 @@ impl Bounds {
 }
 
 impl Params {
-    /// The reference (still, hydrostatic) density at a point.
+    /// The equation of state of a fluid particle's phase.
     #[inline]
-    pub fn rho_ref(&self, p: &Vec2) -> f64 {
-        let depth = (self.water_top - p.y).max(0.0);
-        self.eos
-            .density(self.eos.rho0 * (-self.gravity.y).max(0.0) * depth)
+    pub fn eos_of(&self, k: Kind) -> &Tait {
+        match (k, &self.air) {
+            (Kind::Air, Some(a)) => &a.eos,
+            _ => &self.eos,
+        }
+    }
+
+    /// Pressure of a fluid particle from its density.
+    #[inline]
+    pub fn pressure(&self, k: Kind, rho: f64) -> f64 {
+        self.eos_of(k).pressure(rho)
+    }
+
+    /// Dynamic viscosity rho0 nu of a phase.
+    #[inline]
+    pub fn mu(&self, k: Kind) -> f64 {
+        match (k, &self.air) {
+            (Kind::Air, Some(a)) => a.eos.rho0 * a.nu,
+            _ => self.eos.rho0 * self.nu,
+        }
+    }
+
+    /// Reference sound speed of a phase.
+    #[inline]
+    pub fn c0_of(&self, k: Kind) -> f64 {
+        self.eos_of(k).c0
+    }
+
+    /// The fastest sound speed of the run's phases.
+    pub fn c_max(&self) -> f64 {
+        self.air.map_or(self.eos.c0, |a| a.eos.c0.max(self.eos.c0))
+    }
+
+    /// The largest kinematic viscosity of the run's phases.
+    pub fn nu_max(&self) -> f64 {
+        self.air.map_or(self.nu, |a| a.nu.max(self.nu))
+    }
+
+    /// The still, hydrostatic gauge pressure at a point: zero at the top of the
+    /// highest fluid, the weight of the air layer on the water.
+    #[inline]
+    pub fn p_ref(&self, p: &Vec2) -> f64 {
+        let g = (-self.gravity.y).max(0.0);
+        match &self.air {
+            None => self.eos.rho0 * g * (self.water_top - p.y).max(0.0),
+            Some(a) => {
+                let air = a.eos.rho0 * g * (a.top - p.y.max(self.water_top)).max(0.0);
+                if p.y < self.water_top {
+                    self.eos.rho0 * g * (self.water_top - p.y) + air
+                } else {
+                    air
+                }
+            }
+        }
+    }
+
+    /// The reference (still, hydrostatic) density of a particle's phase at a point.
+    #[inline]
+    pub fn rho_ref(&self, k: Kind, p: &Vec2) -> f64 {
+        self.eos_of(k).density(self.p_ref(p))
     }
 }
 
@@ -121,6 +189,11 @@ impl Params {
             mirror: case.symmetry_plane().map(|x0| crate::cells::Mirror { x0 }),
             density_band: (p.density_band[0], p.density_band[1]),
             bounds: Bounds::of(case),
+            air: case.air.as_ref().map(|a| AirPhase {
+                eos: Tait::new(a.rho0, case.air_c0().expect("air is present"), a.gamma),
+                nu: a.nu,
+                top: case.water_top() + a.layer,
+            }),
         }
     }
 }

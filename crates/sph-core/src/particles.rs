@@ -14,18 +14,21 @@ pub enum Kind {
     Wall = 1,
     /// A particle of the moving rigid body.
     Body = 2,
+    /// Air, the light phase of a two-phase run (`Fluid` is then the water).
+    Air = 3,
 }
 
 impl Kind {
+    /// Water or air: a particle that moves with the flow.
     #[inline]
     pub fn is_fluid(self) -> bool {
-        self == Kind::Fluid
+        matches!(self, Kind::Fluid | Kind::Air)
     }
 
     /// Walls and bodies: boundary particles with the wall model's pressure.
     #[inline]
     pub fn is_solid(self) -> bool {
-        self != Kind::Fluid
+        !self.is_fluid()
     }
 }
 

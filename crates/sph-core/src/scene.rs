@@ -15,20 +15,35 @@ fn lattice(a: f64, b: f64, dx: f64) -> impl Iterator<Item = f64> {
 pub fn build_particles(case: &Case) -> Particles {
     let mut parts = Particles::default();
     let dx = case.resolution.dx;
-    let eos = crate::params::Params::from_case(case).eos;
+    let prm = crate::params::Params::from_case(case);
+    let eos = prm.eos;
     let g_down = (-case.physics.gravity[1]).max(0.0);
+    let layer = case.air_layer();
+    // The weight of the air layer on the water below it.
+    let air_over = |x: f64| match (layer, &prm.air) {
+        (Some(b), Some(a)) if x >= b[0] && x < b[1] => a.eos.rho0 * g_down * (b[3] - b[2]),
+        _ => 0.0,
+    };
 
     for w in &case.water {
         let nx = ((w.x[1] - w.x[0]) / dx).round().max(1.0);
         let ny = ((w.y[1] - w.y[0]) / dx).round().max(1.0);
         let cell_area = (w.x[1] - w.x[0]) / nx * (w.y[1] - w.y[0]) / ny;
         let vel = Vec2::new(w.velocity[0], w.velocity[1]);
+        let topmost = w.y[1] >= case.water_top();
         for y in lattice(w.y[0], w.y[1], dx) {
             // Hydrostatic pressure below the block's top (plus any pulse), and the
             // Tait density for it.
             let p_h = eos.rho0 * g_down * (w.y[1] - y);
             for x in lattice(w.x[0], w.x[1], dx) {
                 let at = Vec2::new(x, y);
+                let p_h = if topmost { p_h + air_over(x) } else { p_h };
+                if let (true, Some(a)) = (case.in_air([x, y]), &prm.air) {
+                    // Air carved out of the water: the water's pressure there.
+                    let rho = a.eos.density(p_h);
+                    parts.push(Kind::Air, at, vel, rho, rho * cell_area);
+                    continue;
+                }
                 let (dp, du) = case
                     .pulse
                     .as_ref()
@@ -37,6 +52,9 @@ pub fn build_particles(case: &Case) -> Particles {
                 parts.push(Kind::Fluid, at, vel + du, rho, rho * cell_area);
             }
         }
+    }
+    if let Some(a) = &prm.air {
+        build_air(case, a, &mut parts);
     }
 
     let tank = case.tank();
@@ -75,7 +93,7 @@ pub fn build_particles(case: &Case) -> Particles {
         let keep: Vec<bool> = (0..parts.len())
             .map(|i| {
                 let rel = parts.pos[i] - body.keel;
-                parts.kind[i] != Kind::Fluid || !near_body(&body.faces, &rel, 0.5 * dx)
+                !parts.kind[i].is_fluid() || !near_body(&body.faces, &rel, 0.5 * dx)
             })
             .collect();
         parts = retain(parts, &keep);
@@ -88,6 +106,56 @@ pub fn build_particles(case: &Case) -> Particles {
         parts = half(parts, x0, dx);
     }
     parts
+}
+
+/// The air outside the water: the layer on the water, at the hydrostatic
+/// pressure of the air above (zero at its top), and the regions that do not
+/// lie in water (regions in water were carved out of it above).
+fn build_air(case: &Case, a: &crate::params::AirPhase, parts: &mut Particles) {
+    let dx = case.resolution.dx;
+    let g_down = (-case.physics.gravity[1]).max(0.0);
+    let in_water = |x: f64, y: f64| {
+        case.water
+            .iter()
+            .any(|w| x >= w.x[0] && x < w.x[1] && y >= w.y[0] && y < w.y[1])
+    };
+    let mut boxes: Vec<([f64; 4], Option<usize>)> = Vec::new();
+    if let Some(b) = case.air_layer() {
+        boxes.push((b, None));
+    }
+    let regions = &case.air.as_ref().expect("two-phase").region;
+    boxes.extend(
+        regions
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (r.bounds(), Some(i))),
+    );
+    let layer = case.air_layer();
+    for (b, region) in boxes {
+        let nx = ((b[1] - b[0]) / dx).round().max(1.0);
+        let ny = ((b[3] - b[2]) / dx).round().max(1.0);
+        let cell_area = (b[1] - b[0]) / nx * (b[3] - b[2]) / ny;
+        for y in lattice(b[2], b[3], dx) {
+            for x in lattice(b[0], b[1], dx) {
+                if let Some(i) = region {
+                    let in_layer =
+                        layer.is_some_and(|l| x >= l[0] && x < l[1] && y >= l[2] && y < l[3]);
+                    let earlier = regions[..i].iter().any(|r| r.contains([x, y]));
+                    if !regions[i].contains([x, y]) || in_layer || earlier || in_water(x, y) {
+                        continue;
+                    }
+                }
+                let rho = a.eos.density(a.eos.rho0 * g_down * (b[3] - y));
+                parts.push(
+                    Kind::Air,
+                    Vec2::new(x, y),
+                    Vec2::zeros(),
+                    rho,
+                    rho * cell_area,
+                );
+            }
+        }
+    }
 }
 
 /// Keep the side x >= x0 of a symmetric scene. A particle on the plane is its

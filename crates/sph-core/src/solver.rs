@@ -41,6 +41,8 @@ pub struct Simulation {
     scratch: Scratch,
     wall: Vec<WallState>,
     ghost: Vec<Vec2>,
+    /// The pressure each wall particle shows the air (two-phase runs only).
+    p_air: Vec<f64>,
     /// Renormalised density gradients (Antuono diffusion only).
     grad_rho: Vec<Vec2>,
     /// The moving body, if the scene has one.
@@ -82,6 +84,7 @@ impl Simulation {
             scratch: Scratch::default(),
             wall: vec![WallState::default(); n],
             ghost: vec![Vec2::zeros(); n],
+            p_air: Vec::new(),
             grad_rho: Vec::new(),
             body,
             body_force: Vec2::zeros(),
@@ -102,18 +105,19 @@ impl Simulation {
             .build(&self.particles.pos, prm.kernel.support(), &mut self.order);
         self.particles.permute(&self.order, &mut self.scratch);
         let pt = &mut self.particles;
-        let eos = prm.eos;
+        let rho0 = prm.eos.rho0;
         let dbc = prm.wall_model == WallModel::Dbc;
-        // Equation of state; DBC walls floor their density at rho0 (see walls.rs).
+        // Equation of state of each particle's phase; DBC walls floor their
+        // density at rho0 (see walls.rs).
         self.pressure
             .par_iter_mut()
             .zip(pt.rho.par_iter_mut())
             .zip(pt.kind.par_iter())
             .for_each(|((p, rho), k)| {
-                if dbc && k.is_solid() && *rho < eos.rho0 {
-                    *rho = eos.rho0;
+                if dbc && k.is_solid() && *rho < rho0 {
+                    *rho = rho0;
                 }
-                *p = eos.pressure(*rho);
+                *p = prm.pressure(*k, *rho);
             });
         let kin = self.body.as_ref().map_or(Default::default(), |b| b.kin);
         match prm.wall_model {
@@ -130,6 +134,20 @@ impl Simulation {
                     &mut self.wall,
                 );
                 let wall = &self.wall;
+                if prm.air.is_some() {
+                    self.p_air.resize(pt.len(), 0.0);
+                    self.p_air
+                        .par_iter_mut()
+                        .zip(self.pressure.par_iter())
+                        .enumerate()
+                        .for_each(|(i, (pa, p))| {
+                            *pa = if pt.kind[i].is_solid() {
+                                wall[i].p_air
+                            } else {
+                                *p
+                            };
+                        });
+                }
                 self.pressure
                     .par_iter_mut()
                     .zip(pt.rho.par_iter_mut())
@@ -156,6 +174,11 @@ impl Simulation {
             vel: &pt.vel,
             rho: &pt.rho,
             p: &self.pressure,
+            p_air: if self.p_air.is_empty() {
+                &self.pressure
+            } else {
+                &self.p_air
+            },
             mass: &pt.mass,
             kind: &pt.kind,
             ghost: &self.ghost,
@@ -198,6 +221,11 @@ impl Simulation {
             vel: &pt.vel,
             rho: &pt.rho,
             p: &self.pressure,
+            p_air: if self.p_air.is_empty() {
+                &self.pressure
+            } else {
+                &self.p_air
+            },
             mass: &pt.mass,
             kind: &pt.kind,
             ghost: &self.ghost,
@@ -244,7 +272,7 @@ impl Simulation {
             .zip(pt.xsph.par_iter())
             .zip(pt.kind.par_iter())
             .for_each(|(((x, v), xs), k)| match k {
-                Kind::Fluid => *x += (v + xs) * tau,
+                Kind::Fluid | Kind::Air => *x += (v + xs) * tau,
                 Kind::Body => *x = moved.expect("body particles need a body").apply(x),
                 Kind::Wall => {}
             });
@@ -253,7 +281,7 @@ impl Simulation {
     fn check(&self, step: u64, time: f64) -> Result<(), Instability> {
         diagnostics::check_state(
             &self.particles,
-            self.params.eos.rho0,
+            &|k| self.params.eos_of(k).rho0,
             self.params.density_band,
             &self.params.bounds,
             step,
@@ -302,7 +330,9 @@ impl Simulation {
         self.density_pass();
         self.drift_density(half);
         let prm = &self.params;
-        crate::damping::apply(&prm.damping, &mut self.particles, dt, &|x| prm.rho_ref(x));
+        crate::damping::apply(&prm.damping, &mut self.particles, dt, &|k, x| {
+            prm.rho_ref(k, x)
+        });
         self.time += dt;
 
         self.step += 1;
@@ -325,8 +355,9 @@ impl Simulation {
         diagnostics::kinetic_energy(&self.particles)
     }
 
+    /// Largest |rho / rho0 - 1| over the fluid, each phase against its own rho0.
     pub fn max_density_error(&self) -> f64 {
-        diagnostics::max_density_error(&self.particles, self.params.eos.rho0)
+        diagnostics::max_density_error(&self.particles, &|k| self.params.eos_of(k).rho0)
     }
 
     /// A copy of the particle state ordered by id (stable across reordering).
@@ -352,7 +383,7 @@ impl Simulation {
             // Fluid pressure from the density of the frame itself (the stored
             // pressure is the mid-step one); walls keep their wall-model value.
             f.p[k] = if pt.kind[i].is_fluid() {
-                self.params.eos.pressure(pt.rho[i])
+                self.params.pressure(pt.kind[i], pt.rho[i])
             } else {
                 self.pressure[i]
             };
@@ -451,7 +482,7 @@ impl Simulation {
                 s.particles.len()
             ));
         }
-        for k in [Kind::Fluid, Kind::Wall, Kind::Body] {
+        for k in [Kind::Fluid, Kind::Wall, Kind::Body, Kind::Air] {
             if s.particles.count(k) != self.particles.count(k) {
                 return Err(format!(
                     "the saved state has a different number of {k:?} particles"

@@ -6,6 +6,11 @@
 //!     rho_w = EOS^-1(p_w),     v_ghost = 2 v_w - sum_f v_f W_wf / sum_f W_wf
 //! The wall pressure carries the hydrostatic gradient (and, for a moving wall, its
 //! acceleration) across the wall, so a still column neither leaks nor leaves a gap.
+//! In a two-phase run the wall shows each phase the pressure extrapolated from
+//! that phase alone (Adami et al. 2012, sec. 2.4 for multi-phase flow): where
+//! the interface meets a wall, a pressure averaged over water and air neighbours
+//! would push the air with the water's hydrostatic pressure, a thousand times
+//! its own inertia.
 //!
 //! Dynamic boundary particles (Crespo et al. 2007): wall particles obey the
 //! continuity equation and the EOS like fluid but do not move. Their density is
@@ -24,6 +29,8 @@ pub struct WallState {
     pub p: f64,
     pub rho: f64,
     pub ghost: Vec2,
+    /// The pressure the wall shows the air (two-phase runs; else `p`).
+    pub p_air: f64,
 }
 
 /// Wall pressure, density and ghost velocity by Adami extrapolation, written to
@@ -45,40 +52,61 @@ pub fn adami_extrapolate(
     let g = prm.gravity;
     out.par_iter_mut().enumerate().for_each(|(w, o)| {
         let acc_wall = match kind[w] {
-            Kind::Fluid => return,
+            Kind::Fluid | Kind::Air => return,
             Kind::Wall => Vec2::zeros(),
             Kind::Body => body.acceleration_at(&pos[w]),
         };
         let (mut sw, mut spw) = (0.0, 0.0);
         let mut srw = Vec2::zeros();
         let mut svw = Vec2::zeros();
+        // The air's sums, kept apart (two-phase runs).
+        let (mut sw_a, mut spw_a) = (0.0, 0.0);
+        let mut srw_a = Vec2::zeros();
         let mirror = prm.mirror.as_ref();
         cells.for_each_neighbour(pos, &pos[w], s2, mirror, |f, r_wf, r2, m| {
-            if kind[f] != Kind::Fluid {
+            if !kind[f].is_fluid() {
                 return;
             }
             let wk = prm.kernel.w(r2.sqrt());
-            sw += wk;
-            spw += p[f] * wk;
-            srw += r_wf * (rho[f] * wk);
             svw += match (m, mirror) {
                 (true, Some(mi)) => mi.image_vel(&vel[f]),
                 _ => vel[f],
             } * wk;
+            if kind[f] == Kind::Air {
+                sw_a += wk;
+                spw_a += p[f] * wk;
+                srw_a += r_wf * (rho[f] * wk);
+            } else {
+                sw += wk;
+                spw += p[f] * wk;
+                srw += r_wf * (rho[f] * wk);
+            }
         });
+        let gw = g - acc_wall;
+        // With no water near, the wall shows the air's pressure to both (and the
+        // other way round), so a wall is never at zero pressure beside fluid.
+        let p_air = (sw_a > 0.0).then(|| (spw_a + gw.dot(&srw_a)) / sw_a);
+        let sv = sw + sw_a;
+        if sw == 0.0 {
+            (sw, spw, srw) = (sw_a, spw_a, srw_a);
+        }
 
         *o = if sw > 0.0 {
-            let pw = (spw + (g - acc_wall).dot(&srw)) / sw;
+            let pw = (spw + gw.dot(&srw)) / sw;
             WallState {
                 p: pw,
+                // The water's law even for air neighbours: m_w / rho_w stays the
+                // wall particle's volume dx^2.
                 rho: prm.eos.density(pw),
-                ghost: vel[w] * 2.0 - svw / sw,
+                ghost: vel[w] * 2.0 - svw / sv,
+                p_air: p_air.unwrap_or(pw),
             }
         } else {
             WallState {
                 p: 0.0,
                 rho: prm.eos.rho0,
                 ghost: vel[w],
+                p_air: 0.0,
             }
         };
     });

@@ -202,6 +202,7 @@ fn read_file(path: &Path, files: &[&str]) -> hdf5::Result<Checkpoint> {
             0 => Ok(Kind::Fluid),
             1 => Ok(Kind::Wall),
             2 => Ok(Kind::Body),
+            3 => Ok(Kind::Air),
             _ => Err(hdf5::Error::from(format!("particle kind {k}"))),
         })
         .collect::<hdf5::Result<Vec<Kind>>>()?;

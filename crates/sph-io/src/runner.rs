@@ -66,6 +66,8 @@ pub struct Summary {
     pub fluid_particles: usize,
     pub wall_particles: usize,
     pub body_particles: usize,
+    /// Air particles (two-phase runs; 0 otherwise).
+    pub air_particles: usize,
     pub frames: usize,
     pub wall_seconds: f64,
     pub particle_steps_per_second: f64,
@@ -512,6 +514,7 @@ fn run_in_pool(
         fluid_particles: sim.particles.count(Kind::Fluid),
         wall_particles: sim.particles.count(Kind::Wall),
         body_particles: sim.particles.count(Kind::Body),
+        air_particles: sim.particles.count(Kind::Air),
         frames: w.n_frames,
         wall_seconds: wall_before + started.elapsed().as_secs_f64(),
         particle_steps_per_second: (sim.step - first_step) as f64 * n as f64 / loop_secs.max(1e-9),

@@ -262,7 +262,8 @@ fn run<'py>(
 ///
 /// Returns a dict: "case" (the resolved TOML, every default filled in), "name",
 /// "description", "warnings" (settings likely to spoil the result), "particles",
-/// "fluid_particles", "wall_particles", "body_particles", "dx", "h", "h_over_dx",
+/// "fluid_particles" (water), "wall_particles", "body_particles", "air_particles",
+/// "air_c0" (None single-phase), "dx", "h", "h_over_dx",
 /// "c0", "max_speed", "dt" (the first time step) and "dt_limits" (acoustic, force,
 /// viscous), "end", "frame_interval", "frames", "steps_estimate" and
 /// "memory_bytes" (solver memory, approximate).
@@ -293,6 +294,8 @@ fn check<'py>(
     d.set_item("fluid_particles", nf)?;
     d.set_item("wall_particles", nw)?;
     d.set_item("body_particles", nb)?;
+    d.set_item("air_particles", count(Kind::Air))?;
+    d.set_item("air_c0", prm.air.map(|a| a.eos.c0))?;
     d.set_item("dx", prm.dx)?;
     d.set_item("h", prm.h)?;
     d.set_item("h_over_dx", case.resolution.h_over_dx)?;

@@ -47,3 +47,36 @@ pub fn artificial(
     let pi = -alpha * c0 * mu / (0.5 * (rho_a + rho_b));
     grad * (-m_b * pi)
 }
+
+/// Laminar viscosity valid across phases (Morris, Fox & Zhu 1997, with the
+/// inter-particle harmonic viscosity of Hu & Adams 2006):
+///     dv_a/dt = sum_b m_b 2 mu_ab / (rho_a rho_b) (r_ab . grad_a W_ab) / (r^2 + eta^2) v_ab,
+///     mu_ab = 2 mu_a mu_b / (mu_a + mu_b)
+/// Within one phase (mu = rho0 nu) it is `laminar` to O(drho / rho); at an
+/// air-water pair the harmonic mean keeps the air's small viscosity, where the
+/// arithmetic mean would give the air fifty times its own.
+#[inline]
+pub fn laminar_mu(
+    m_b: f64,
+    mu_ab: f64,
+    rho_a: f64,
+    rho_b: f64,
+    r_ab: &Vec2,
+    v_ab: &Vec2,
+    grad: &Vec2,
+    eta2: f64,
+) -> Vec2 {
+    let r2 = r_ab.norm_squared();
+    v_ab * (m_b * 2.0 * mu_ab / (rho_a * rho_b) * r_ab.dot(grad) / (r2 + eta2))
+}
+
+/// The harmonic mean 2 mu_a mu_b / (mu_a + mu_b) (0 when both vanish).
+#[inline]
+pub fn harmonic(mu_a: f64, mu_b: f64) -> f64 {
+    let s = mu_a + mu_b;
+    if s > 0.0 {
+        2.0 * mu_a * mu_b / s
+    } else {
+        0.0
+    }
+}

@@ -22,6 +22,7 @@ class Summary(TypedDict):
     fluid_particles: int
     wall_particles: int
     body_particles: int
+    air_particles: int
     frames: int
     wall_seconds: float
     particle_steps_per_second: float
@@ -45,6 +46,8 @@ class CheckResult(TypedDict):
     fluid_particles: int
     wall_particles: int
     body_particles: int
+    air_particles: int
+    air_c0: Optional[float]
     dx: float
     h: float
     h_over_dx: float
