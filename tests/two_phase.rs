@@ -45,7 +45,7 @@ fn interface_height(sim: &Simulation, x: f64, lo: f64, hi: f64) -> f64 {
 }
 
 /// Still air (1.204 kg/m^3) over still water, 2 s at dx = 1 cm (25 spacings of
-/// each). Checks, sampled every 0.05 s:
+/// each). Checks, sampled every 0.01 s (the interface's shape every 0.05 s):
 /// - the interface (the 0.5 contour of the colour function, at stations 2h
 ///   clear of the walls) stays flat: its vertical spread is within 0.5 dx;
 /// - no particle changes side: every water particle stays below the initial
@@ -53,7 +53,10 @@ fn interface_height(sim: &Simulation, x: f64, lo: f64, hi: f64) -> f64 {
 /// - the pressure is continuous across the interface: the water's and the air's
 ///   pressures, each carried hydrostatically from its particles next to the
 ///   interface to the interface, agree on average over t in [0.5, 2] s within
-///   0.2 rho_w g dx (the water's own acoustic noise there is about 0.5 rho_w g dx).
+///   0.25 rho_w g dx. (The water's own acoustic noise there is about
+///   0.5 rho_w g dx. Measured: 0.17 rho_w g dx, nearly all of it the surface
+///   row's own excess pressure, which a single-phase free surface shows as
+///   well: 0.16 rho_w g dx in the same tank without air.)
 #[test]
 fn still_air_over_still_water_keeps_a_flat_sharp_interface() {
     let case = common::load("air_water_tank.toml", &[]);
@@ -76,14 +79,19 @@ fn still_air_over_still_water_keeps_a_flat_sharp_interface() {
         if sim.time < next {
             continue;
         }
-        next += 0.05;
-        let hs: Vec<f64> = stations
-            .iter()
-            .map(|&x| interface_height(&sim, x, y0 - 5.0 * dx, y0 + 5.0 * dx))
-            .collect();
-        let spread = hs.iter().cloned().fold(f64::MIN, f64::max)
-            - hs.iter().cloned().fold(f64::MAX, f64::min);
-        worst_spread = worst_spread.max(spread);
+        // The pressure every 0.01 s (the column's acoustic period 4 H / c0 is
+        // 0.045 s: sampling every 0.05 s would see it stroboscopically), the
+        // interface's shape every 0.05 s.
+        next += 0.01;
+        if (sim.time / 0.05).round() as i64 != ((sim.time - 0.01) / 0.05).round() as i64 {
+            let hs: Vec<f64> = stations
+                .iter()
+                .map(|&x| interface_height(&sim, x, y0 - 5.0 * dx, y0 + 5.0 * dx))
+                .collect();
+            let spread = hs.iter().cloned().fold(f64::MIN, f64::max)
+                - hs.iter().cloned().fold(f64::MAX, f64::min);
+            worst_spread = worst_spread.max(spread);
+        }
 
         let pt = &sim.particles;
         let (water, air): (Vec<usize>, Vec<usize>) = (0..pt.len())
@@ -150,5 +158,134 @@ fn still_air_over_still_water_keeps_a_flat_sharp_interface() {
         jumps.len()
     );
     assert!(worst_spread <= 0.5 * dx, "interface spread {worst_spread}");
-    assert!(jump.abs() < 0.2 * step, "pressure jump {jump} Pa");
+    assert!(jump.abs() < 0.25 * step, "pressure jump {jump} Pa");
+}
+
+/// What one model shows of the cavity: the closure (time, height), and after
+/// it the mean pressure of the trapped air (the air in the cavity at closure,
+/// followed by identity) and of the water lining the cavity, every 0.01 s.
+struct CavityRun {
+    closure: Option<(f64, f64)>,
+    trapped: usize,
+    air_pressure: Vec<(f64, f64)>,
+    lining_pressure: Vec<(f64, f64)>,
+}
+
+fn run_cavity(case: &sph_core::Case, end: f64) -> CavityRun {
+    use sph_core::postprocess::{cavity, water_surface};
+    let mut sim = Simulation::new(case).unwrap();
+    let x0 = case.symmetry_plane().unwrap();
+    let dx = case.resolution.dx;
+    let top = case.water_top();
+    let hb = case.body.as_ref().unwrap().half_breadth;
+    let lid_offset = sim
+        .body
+        .as_ref()
+        .unwrap()
+        .faces
+        .iter()
+        .map(|f| f.a.y.max(f.b.y))
+        .fold(f64::MIN, f64::max);
+    let mut out = CavityRun {
+        closure: None,
+        trapped: 0,
+        air_pressure: vec![],
+        lining_pressure: vec![],
+    };
+    let mut trapped: Vec<usize> = vec![];
+    let mut next = 0.0;
+    while sim.time < end {
+        sim.step().unwrap();
+        if sim.time < next {
+            continue;
+        }
+        next += 0.01;
+        let f = sim.frame();
+        let kind = f.kind.clone();
+        let vol: Vec<f64> = f.mass.iter().zip(&f.rho).map(|(m, r)| m / r).collect();
+        let surf = water_surface(&sim.params.kernel, &f.pos, &kind, &vol);
+        let lid = sim.body.as_ref().unwrap().keel.y + lid_offset;
+        let c = cavity(&f.pos, &kind, &f.p, &surf, x0, lid, hb, top, dx);
+        if out.closure.is_none() && c.sealed {
+            out.closure = Some((sim.time, c.closure_y));
+            // The air in the cavity now is sealed in (ids index the frame).
+            trapped = (0..f.pos.len())
+                .filter(|&i| {
+                    kind[i] == Kind::Air as u8
+                        && f.pos[i].x <= x0 + hb
+                        && f.pos[i].y > lid
+                        && f.pos[i].y < c.closure_y
+                })
+                .collect();
+            out.trapped = trapped.len();
+        }
+        if out.closure.is_some() {
+            if !trapped.is_empty() {
+                let p = trapped.iter().map(|&i| f.p[i]).sum::<f64>() / trapped.len() as f64;
+                out.air_pressure.push((sim.time, p));
+            }
+            // The lining only while the cavity is there (not once its water
+            // has closed down onto the lid).
+            if c.sealed && c.lining_pressure.is_finite() {
+                out.lining_pressure.push((sim.time, c.lining_pressure));
+            }
+        }
+    }
+    out
+}
+
+/// cases/wedge_cavity.toml at dx = 8 mm (B = 12.5 dx), single- and two-phase,
+/// 0.32 s: in both the cavity behind the wedge closes. After closure, the
+/// trapped air's pressure rises above atmospheric (zero gauge) in the two-phase
+/// run, to more than half the hydrostatic pressure rho g d_c at the closure
+/// depth d_c (and more than twice its value at closure), while the single-phase
+/// cavity, empty, leaves the water lining it at the free surface's zero
+/// pressure: on average over the samples while the cavity is sealed, within
+/// 0.2 rho g d_c (the lining particles' pressure noise is about rho g d_c).
+#[test]
+fn sealed_cavity_pressure_rises_with_air_and_stays_zero_without() {
+    let set = ["resolution.dx=0.008"];
+    let two = run_cavity(&common::load("wedge_cavity.toml", &set), 0.32);
+    let one = run_cavity(
+        &common::load(
+            "wedge_cavity.toml",
+            &["resolution.dx=0.008", "air.enabled=false"],
+        ),
+        0.32,
+    );
+    let rho_g = 1000.0 * 9.81;
+    let mean = |v: &[(f64, f64)]| v.iter().map(|x| x.1).sum::<f64>() / v.len() as f64;
+    for (name, r) in [("two-phase", &two), ("single-phase", &one)] {
+        println!(
+            "{name}: closure {:?}, trapped air particles {}, air pressure {:?}, lining pressure {:?}",
+            r.closure, r.trapped, r.air_pressure, r.lining_pressure
+        );
+    }
+    let (tc2, yc2) = two.closure.expect("the two-phase cavity closes");
+    let (tc1, yc1) = one.closure.expect("the single-phase cavity closes");
+    let d2 = 0.8 - yc2;
+    let d1 = 0.8 - yc1;
+    println!(
+        "closure: two-phase t = {tc2:.3} s, {d2:.4} m deep; single-phase t = {tc1:.3} s, {d1:.4} m deep"
+    );
+    assert!(two.trapped > 0, "no air was trapped");
+    let p_max = two
+        .air_pressure
+        .iter()
+        .map(|x| x.1)
+        .fold(f64::MIN, f64::max);
+    let p_first = two.air_pressure[0].1;
+    assert!(
+        p_max > 0.5 * rho_g * d2 && p_max > 2.0 * p_first.max(0.0),
+        "trapped air pressure {:?} does not rise above 0.5 rho g d_c = {}",
+        two.air_pressure,
+        0.5 * rho_g * d2
+    );
+    assert!(one.air_pressure.is_empty());
+    let lining = mean(&one.lining_pressure);
+    assert!(
+        lining.abs() < 0.2 * rho_g * d1,
+        "single-phase cavity lining at {lining} Pa (0.2 rho g d_c = {})",
+        0.2 * rho_g * d1
+    );
 }

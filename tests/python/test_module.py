@@ -403,3 +403,28 @@ def test_frames_of_a_killed_run_read_back_and_resume(tmp_path):
     assert resumed.n_frames == whole.n_frames
     for i in range(whole.n_frames):
         assert resumed.frame(i)["position"].tobytes() == whole.frame(i)["position"].tobytes(), f"frame {i}"
+
+
+def test_two_phase_wedge_cavity_frames_and_cavity_history(tmp_path):
+    """A coarse two-phase cavity run (dx = 1 cm): the check reports the air,
+    frames mark it kind 3, the cavity is found to close (the detection itself is
+    sph_core::postprocess::cavity, tested in tests/two_phase.rs), and the
+    water-only pressure plot is drawn."""
+    import sph.cavity
+    import sph.plot
+
+    case = CASES / "wedge_cavity.toml"
+    over = {"resolution.dx": 0.01, "time.end": 0.26, "output.frame_interval": 0.02}
+    info = sph.check(case, over)
+    assert info["air_particles"] > 0 and info["air_c0"] == pytest.approx(info["c0"])
+    single = sph.check(case, {**over, "air.enabled": False})
+    assert single["air_particles"] == 0 and single["air_c0"] is None
+    res = sph.run(case, tmp_path / "cav", overrides=over)
+    assert res.summary["air_particles"] == info["air_particles"]
+    kinds = set(np.unique(res.frame(0)["kind"]))
+    assert kinds == {0, 1, 2, 3}
+    hist = sph.cavity.cavity_history(tmp_path / "cav")
+    t_c, y_c = sph.cavity.closure(hist)
+    assert 0.1 < t_c < 0.26 and y_c < 0.8
+    png = sph.plot.pressure_field(tmp_path / "cav", tmp_path / "cav.png", window=0.2)
+    assert png.stat().st_size > 10_000

@@ -241,6 +241,10 @@ pub struct Fluid {
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Air {
+    /// false: run single-phase, as if the table were absent (for comparisons:
+    /// `--set air.enabled=false`).
+    #[serde(default = "yes")]
+    pub enabled: bool,
     /// Thickness (m) of an air layer on the highest water surface; 0: none.
     #[serde(default)]
     pub layer: f64,
@@ -266,6 +270,10 @@ pub struct Air {
     /// Kinematic viscosity (m^2/s), air at 20 C.
     #[serde(default = "default_air_nu")]
     pub nu: f64,
+    /// Air density band (x air rho0) outside which the run is unstable: wider
+    /// than the water's, since air is meant to compress.
+    #[serde(default = "default_air_band")]
+    pub density_band: [f64; 2],
 }
 
 /// A region of air: a box or a circle.
@@ -301,6 +309,10 @@ impl AirRegion {
     }
 }
 
+fn yes() -> bool {
+    true
+}
+
 fn default_air_rho0() -> f64 {
     1.204
 }
@@ -309,6 +321,9 @@ fn default_air_gamma() -> f64 {
 }
 fn default_air_nu() -> f64 {
     1.5e-5
+}
+fn default_air_band() -> [f64; 2] {
+    [0.2, 5.0]
 }
 
 fn default_rho0() -> f64 {
@@ -709,6 +724,9 @@ impl Case {
     /// Fill in what a body scene derives from its body: the tank and water (from
     /// `[sea]`), the keel position, the end time. A no-op for other scenes.
     pub fn resolve(&mut self) -> Result<(), CaseError> {
+        if self.air.as_ref().is_some_and(|a| !a.enabled) {
+            self.air = None;
+        }
         let Some(body) = self.body.clone() else {
             return Ok(());
         };
@@ -788,6 +806,13 @@ impl Case {
             positive("air.c0", c)?;
         }
         non_negative("air.nu", a.nu)?;
+        let [lo, hi] = a.density_band;
+        if !(lo > 0.0 && lo < 1.0 && hi > 1.0 && hi.is_finite()) {
+            return Err(CaseError::new(
+                "air.density_band",
+                format!("must be [lo, hi] with 0 < lo < 1 < hi, got [{lo}, {hi}]"),
+            ));
+        }
         if self.physics.wall_model != WallModel::Adami {
             return Err(CaseError::new(
                 "physics.wall_model",

@@ -92,11 +92,11 @@ fn describe(o: &[Offender], count: usize) -> String {
 }
 
 /// Check the fluid state after a step: non-finite values, or density outside
-/// [lo, hi] x rho0 (of the particle's phase). Returns the first failing check.
+/// [lo, hi] x rho0 of the particle's phase (`band(kind)` gives rho0, lo, hi).
+/// Returns the first failing check.
 pub fn check_state(
     p: &Particles,
-    rho0: &(dyn Fn(Kind) -> f64 + Sync),
-    band: (f64, f64),
+    band: &(dyn Fn(Kind) -> (f64, f64, f64) + Sync),
     bounds: &crate::params::Bounds,
     step: u64,
     time: f64,
@@ -133,13 +133,18 @@ pub fn check_state(
             && p.rho[i].is_finite();
         (!ok).then_some(f64::NAN)
     })?;
-    report(
-        &format!("density outside [{}, {}] x rho0", band.0, band.1),
-        &|i| {
-            let k = p.kind[i];
-            (k.is_fluid() && !(band.0..=band.1).contains(&(p.rho[i] / rho0(k)))).then_some(p.rho[i])
-        },
-    )?;
+    let (_, lo, hi) = band(Kind::Fluid);
+    let what = if p.kind.contains(&Kind::Air) {
+        let (_, la, ha) = band(Kind::Air);
+        format!("density outside its phase's band (water [{lo}, {hi}], air [{la}, {ha}] x rho0)")
+    } else {
+        format!("density outside [{lo}, {hi}] x rho0")
+    };
+    report(&what, &|i| {
+        let k = p.kind[i];
+        let (rho0, lo, hi) = band(k);
+        (k.is_fluid() && !(lo..=hi).contains(&(p.rho[i] / rho0))).then_some(p.rho[i])
+    })?;
     // A fluid particle past the middle of a wall (or across the symmetry plane)
     // has gone through it; the value reported is its speed.
     report(

@@ -9,9 +9,10 @@
 //! images of the particles near it (`CellList::for_each_neighbour`).
 //!
 //! Two-phase runs (Colagrossi & Landrini 2003): the pressure term is the same
-//! symmetric (p_a + p_b) form within a phase and takes the density-weighted
-//! pair pressure across the interface (`pressure::interface`); continuity takes
-//! the neighbour's volume; walls show the air a pressure extrapolated from the
+//! symmetric (p_a + p_b) form within a phase and takes the pressure of the
+//! pair's acoustic Riemann problem across the interface (`pressure::interface`,
+//! Rezavand et al. 2020); continuity takes the neighbour's volume, and across
+//! the interface the Riemann velocity (`continuity::continuity_interface`); walls show the air a pressure extrapolated from the
 //! air alone (walls.rs); the
 //! viscosity takes the harmonic mean of the two phases' viscosities, and density
 //! diffusion and XSPH act only between particles of one phase (across the
@@ -126,7 +127,8 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
                     f.p[b]
                 };
                 acc += if fluid_b && kb != ka {
-                    pressure::interface(m_b, p_a, p_b, rho_a, rho_b, &grad)
+                    let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
+                    pressure::interface(m_b, p_a, p_b, rho_a, rho_b, z_a, z_b, &grad)
                 } else {
                     pressure::pressure(m_b, p_a, p_b, rho_a, rho_b, &grad)
                 };
@@ -210,7 +212,10 @@ pub fn density_rate(
             let grad = r_ab * prm.kernel.f(r2.sqrt());
             let (m_b, rho_b) = (f.mass[b], f.rho[b]);
             let v_ab = va - seen(&f.vel[b], m, mirror);
-            dr += if two_phase {
+            dr += if two_phase && fluid_a && fluid_b && kb != ka {
+                let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
+                continuity::continuity_interface(rho_a, m_b, rho_b, z_a, z_b, &v_ab, &grad)
+            } else if two_phase {
                 continuity::continuity_volume(rho_a, m_b, rho_b, &v_ab, &grad)
             } else {
                 continuity::continuity(m_b, &v_ab, &grad)

@@ -46,6 +46,8 @@ pub struct Params {
 pub struct AirPhase {
     pub eos: Tait,
     pub nu: f64,
+    /// Density band (x air rho0) outside which the run is unstable.
+    pub density_band: (f64, f64),
     /// Top of the air layer (m): the air's hydrostatic reference (its free
     /// surface, at zero gauge pressure).
     pub top: f64,
@@ -109,6 +111,15 @@ impl Params {
     #[inline]
     pub fn pressure(&self, k: Kind, rho: f64) -> f64 {
         self.eos_of(k).pressure(rho)
+    }
+
+    /// rho0 and the density band of a phase: (rho0, lo, hi).
+    #[inline]
+    pub fn band_of(&self, k: Kind) -> (f64, f64, f64) {
+        match (k, &self.air) {
+            (Kind::Air, Some(a)) => (a.eos.rho0, a.density_band.0, a.density_band.1),
+            _ => (self.eos.rho0, self.density_band.0, self.density_band.1),
+        }
     }
 
     /// Dynamic viscosity rho0 nu of a phase.
@@ -192,6 +203,7 @@ impl Params {
             air: case.air.as_ref().map(|a| AirPhase {
                 eos: Tait::new(a.rho0, case.air_c0().expect("air is present"), a.gamma),
                 nu: a.nu,
+                density_band: (a.density_band[0], a.density_band[1]),
                 top: case.water_top() + a.layer,
             }),
         }

@@ -283,3 +283,81 @@ mod interp_tests {
         assert!(edge.clone().all(|(_, f)| *f));
     }
 }
+
+/// The air cavity above a body that has gone under, on a symmetry plane (or
+/// the body's centre line) at `x0`, from one frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Cavity {
+    /// Whether water has closed over the cavity: on the plane, the lowest water
+    /// above the body's lid is more than 2 dx above the lid and below the
+    /// undisturbed surface.
+    pub sealed: bool,
+    /// Height of that water (m): the closure point once sealed.
+    pub closure_y: f64,
+    /// Mean pressure of the air in the cavity (Pa; NaN without air there).
+    pub air_pressure: f64,
+    /// Air particles in the cavity.
+    pub air_particles: usize,
+    /// Mean pressure of the water lining the cavity: the water's surface
+    /// particles in the cavity region (Pa; NaN without any).
+    pub lining_pressure: f64,
+}
+
+/// Find the cavity over a body whose lid is at `lid_y` and whose half-breadth
+/// is `half_width`, between the plane x0 and x0 + half_width (the modelled
+/// half); `water_top` is the undisturbed surface. The cavity region is
+/// x in [x0, x0 + half_width], y in (lid_y, closure_y) (up to `water_top` while
+/// open). Kinds as in frames: 0 water, 3 air; `surface` flags the water's
+/// surface particles ([`water_surface`]).
+#[allow(clippy::too_many_arguments)]
+pub fn cavity(
+    pos: &[Vec2],
+    kind: &[u8],
+    p: &[f64],
+    surface: &[bool],
+    x0: f64,
+    lid_y: f64,
+    half_width: f64,
+    water_top: f64,
+    dx: f64,
+) -> Cavity {
+    let on_plane = |x: &Vec2| x.x >= x0 - 0.5 * dx && x.x < x0 + 1.5 * dx;
+    let lowest = (0..pos.len())
+        .filter(|&i| kind[i] == 0 && on_plane(&pos[i]) && pos[i].y > lid_y)
+        .map(|i| pos[i].y)
+        .fold(f64::INFINITY, f64::min);
+    let sealed = lowest > lid_y + 2.0 * dx && lowest < water_top;
+    let top = if sealed { lowest } else { water_top };
+    let inside =
+        |x: &Vec2| x.x >= x0 - 0.5 * dx && x.x <= x0 + half_width && x.y > lid_y && x.y < top;
+    let mean = |k: u8| {
+        let (n, s) = (0..pos.len())
+            .filter(|&i| kind[i] == k && inside(&pos[i]) && (k != 0 || surface[i]))
+            .fold((0usize, 0.0), |(n, s), i| (n + 1, s + p[i]));
+        (n, if n > 0 { s / n as f64 } else { f64::NAN })
+    };
+    let (na, pa) = mean(3);
+    let (_, pw) = mean(0);
+    Cavity {
+        sealed,
+        closure_y: if sealed { lowest } else { f64::NAN },
+        air_pressure: pa,
+        air_particles: na,
+        lining_pressure: pw,
+    }
+}
+
+/// The water's surface particles (free surface or interface with air), by
+/// [`free_surface`] over the water alone; a flag per particle (false for
+/// others). `vol` is each particle's volume m / rho.
+pub fn water_surface(kernel: &Kernel, pos: &[Vec2], kind: &[u8], vol: &[f64]) -> Vec<bool> {
+    let idx: Vec<usize> = (0..pos.len()).filter(|&i| kind[i] == 0).collect();
+    let wp: Vec<Vec2> = idx.iter().map(|&i| pos[i]).collect();
+    let wv: Vec<f64> = idx.iter().map(|&i| vol[i]).collect();
+    let flags = free_surface(kernel, &wp, &wv, 1.5);
+    let mut out = vec![false; pos.len()];
+    for (k, &i) in idx.iter().enumerate() {
+        out[i] = flags[k];
+    }
+    out
+}

@@ -276,13 +276,28 @@ impl Simulation {
                 Kind::Body => *x = moved.expect("body particles need a body").apply(x),
                 Kind::Wall => {}
             });
+        // A symmetry plane reflects the fluid that crosses it: the particle
+        // takes the place of its image, which was entering from the other side
+        // (at a free surface, where the pressure is near zero, nothing else
+        // stops a splash from crossing).
+        if let Some(m) = self.params.mirror {
+            pt.pos
+                .par_iter_mut()
+                .zip(pt.vel.par_iter_mut())
+                .zip(pt.kind.par_iter())
+                .for_each(|((x, v), k)| {
+                    if k.is_fluid() && x.x < m.x0 {
+                        *x = m.image(x);
+                        *v = m.image_vel(v);
+                    }
+                });
+        }
     }
 
     fn check(&self, step: u64, time: f64) -> Result<(), Instability> {
         diagnostics::check_state(
             &self.particles,
-            &|k| self.params.eos_of(k).rho0,
-            self.params.density_band,
+            &|k| self.params.band_of(k),
             &self.params.bounds,
             step,
             time,

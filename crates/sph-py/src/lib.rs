@@ -512,6 +512,53 @@ fn free_surface<'py>(
     Ok(numpy::PyArray1::from_vec(py, out))
 }
 
+/// The air cavity over a submerged body on the plane x0, from one frame's
+/// position, kind, pressure and volume (m / rho): a dict with "sealed",
+/// "closure_y", "air_pressure", "air_particles", "lining_pressure"
+/// (see sph_core::postprocess::cavity).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (position, kind, pressure, volume, x0, lid_y, half_width, water_top, dx, h, kernel="wendland"))]
+fn cavity<'py>(
+    py: Python<'py>,
+    position: numpy::PyReadonlyArray2<'py, f64>,
+    kind: numpy::PyReadonlyArray1<'py, u8>,
+    pressure: numpy::PyReadonlyArray1<'py, f64>,
+    volume: numpy::PyReadonlyArray1<'py, f64>,
+    x0: f64,
+    lid_y: f64,
+    half_width: f64,
+    water_top: f64,
+    dx: f64,
+    h: f64,
+    kernel: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let pos = vec2s(&position, "position")?;
+    let kind = kind.as_array().to_vec();
+    let p = pressure.as_array().to_vec();
+    let vol = volume.as_array().to_vec();
+    same_len(
+        pos.len(),
+        &[
+            ("kind", kind.len()),
+            ("pressure", p.len()),
+            ("volume", vol.len()),
+        ],
+    )?;
+    let k = kernel_of(kernel, h)?;
+    let c = py.detach(|| {
+        let surf = sph_core::postprocess::water_surface(&k, &pos, &kind, &vol);
+        sph_core::postprocess::cavity(&pos, &kind, &p, &surf, x0, lid_y, half_width, water_top, dx)
+    });
+    let d = PyDict::new(py);
+    d.set_item("sealed", c.sealed)?;
+    d.set_item("closure_y", c.closure_y)?;
+    d.set_item("air_pressure", c.air_pressure)?;
+    d.set_item("air_particles", c.air_particles)?;
+    d.set_item("lining_pressure", c.lining_pressure)?;
+    Ok(d)
+}
+
 /// Cp samples (t, z/(V t), Cp) of one probe sample of a constant-speed wedge
 /// entry, exactly as the solver writes them to cp.csv.
 #[pyfunction]
@@ -575,6 +622,7 @@ fn probe_force<'py>(
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(interpolate, m)?)?;
     m.add_function(wrap_pyfunction!(free_surface, m)?)?;
+    m.add_function(wrap_pyfunction!(cavity, m)?)?;
     m.add_function(wrap_pyfunction!(wedge_cp_rows, m)?)?;
     m.add_function(wrap_pyfunction!(probe_force, m)?)?;
     m.add_function(wrap_pyfunction!(wedge_cp, m)?)?;

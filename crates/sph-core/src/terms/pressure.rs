@@ -15,18 +15,29 @@ pub fn pressure(m_b: f64, p_a: f64, p_b: f64, rho_a: f64, rho_b: f64, grad: &Vec
 }
 
 /// The pressure term of a pair across the air-water interface, with the
-/// density-weighted inter-particle pressure of Hu & Adams (2006) and Adami, Hu &
-/// Adams (2013, eq. 6) in place of (p_a + p_b) / 2:
-///     p_ab = (rho_b p_a + rho_a p_b) / (rho_a + rho_b),
-///     dv_a/dt = - sum_b m_b 2 p_ab / (rho_a rho_b) grad_a W_ab
-/// For a density ratio of 1000, p_ab is the air's pressure seen from either side
-/// (as is Rezavand et al.'s 2020 acoustic Riemann pressure with one sound speed,
-/// whose impedance weights are then the densities). The water's hydrostatic
-/// gradient then no longer reaches the air through the kernel (which would
+/// interface pressure of the linearised (acoustic) Riemann problem between the
+/// two particles (Rezavand, Zhang & Hu 2020, JCP 402:109092, eq. 16), in place
+/// of (p_a + p_b) / 2:
+///     p* = (Z_b p_a + Z_a p_b) / (Z_a + Z_b),   Z = rho c (acoustic impedance)
+///     dv_a/dt = - sum_b m_b 2 p* / (rho_a rho_b) grad_a W_ab
+/// With one sound speed for both phases this is the density-weighted pair
+/// pressure of Hu & Adams (2006). For water and air, Z_w / Z_a is 80 to 800, and
+/// p* is the air's pressure seen from either side: the water's hydrostatic
+/// gradient no longer reaches the air through the kernel (which would
 /// accelerate it by rho_w g / rho_a), and the water feels the air as a surface
-/// at the air's pressure. Still symmetric in a and b: momentum is conserved.
+/// at the air's pressure. Symmetric in a and b: momentum is conserved.
 #[inline]
-pub fn interface(m_b: f64, p_a: f64, p_b: f64, rho_a: f64, rho_b: f64, grad: &Vec2) -> Vec2 {
-    let p_ab = (rho_b * p_a + rho_a * p_b) / (rho_a + rho_b);
-    grad * (-m_b * 2.0 * p_ab / (rho_a * rho_b))
+#[allow(clippy::too_many_arguments)]
+pub fn interface(
+    m_b: f64,
+    p_a: f64,
+    p_b: f64,
+    rho_a: f64,
+    rho_b: f64,
+    z_a: f64,
+    z_b: f64,
+    grad: &Vec2,
+) -> Vec2 {
+    let p_star = (z_b * p_a + z_a * p_b) / (z_a + z_b);
+    grad * (-m_b * 2.0 * p_star / (rho_a * rho_b))
 }

@@ -124,3 +124,24 @@ def wedge_cp_rows(time: float, keel_y: float, surface_y: Any, face: Any, pressur
 
 def probe_force(normal: Any, ds: Any, pressure: Any, valid: Any) -> Tuple[float, float]:
     """F = - sum p n ds over valid probes (N/m)."""
+
+class CavityResult(TypedDict):
+    sealed: bool
+    closure_y: float
+    air_pressure: float
+    air_particles: int
+    lining_pressure: float
+
+def cavity(
+    position: Any,
+    kind: Any,
+    pressure: Any,
+    volume: Any,
+    x0: float,
+    lid_y: float,
+    half_width: float,
+    water_top: float,
+    dx: float,
+    h: float,
+    kernel: str = "wendland",
+) -> CavityResult: ...
