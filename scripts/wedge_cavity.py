@@ -42,6 +42,21 @@ B, g, rho_g = 0.1, 9.81, 1000 * 9.81
 ts = np.sqrt(B / g)
 
 
+def jet_speed(out, t_c, hist, dx):
+    """The re-entrant jets: the fastest downward water on the symmetry plane
+    between the lid and the closure point, over the 0.1 s after closure (m/s)."""
+    res = sph.Results(out)
+    x0 = float(res.case_dict()["body"]["keel"][0])
+    best = 0.0
+    for i in np.flatnonzero((res.times >= t_c) & (res.times <= t_c + 0.1)):
+        f = res.frame(i)
+        m = ((f["kind"] == 0) & (f["position"][:, 0] < x0 + 1.5 * dx)
+             & (f["position"][:, 1] > hist["lid_y"][i]) & (f["position"][:, 1] < 0.8))
+        if m.any():
+            best = max(best, float(-f["velocity"][m, 1].min()))
+    return best
+
+
 def trapped_pressure(out, t_c, hist):
     """Mean pressure of the air trapped at closure (followed by id) per frame."""
     res = sph.Results(out)
@@ -80,6 +95,8 @@ for name, (folder, sets) in runs.items():
         after = m["fy"][(m["t"] >= t_c) & (m["t"] < t_c + 0.1)].mean()
         sealed = hist["sealed"].astype(bool)
         lining = hist["lining_pressure"][sealed]
+        dx = float(res.case_dict()["resolution"]["dx"])
+        row.update(jet_speed_m_s=round(jet_speed(out, t_c, hist, dx), 2))
         row.update(closure_t=round(t_c, 3), closure_t_over_sqrt_B_g=round(t_c / ts, 2),
                    closure_depth_m=round(0.8 - y_c, 4), closure_depth_over_B=round((0.8 - y_c) / B, 2),
                    keel_depth_over_B=round((0.8 - keel) / B, 2), trapped_air=n,

@@ -250,6 +250,47 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
     ] {
         v.push((what, drop.clone(), set(o), needle));
     }
+    let tank = std::fs::read_to_string(common::case_path("air_water_tank.toml")).unwrap();
+    for (what, o, needle) in [
+        ("air heavier than water", "air.rho0=2000", "air.rho0"),
+        ("air exponent below 1", "air.gamma=0.5", "air.gamma"),
+        ("negative air sound speed", "air.c0=-1", "air.c0"),
+        ("air layer above the walls", "air.layer=1.0", "air.layer"),
+        ("air layer thinner than dx", "air.layer=0.001", "air.layer"),
+        ("no air at all", "air.layer=0", "air"),
+        (
+            "DBC walls with air",
+            "physics.wall_model=dbc",
+            "physics.wall_model",
+        ),
+        (
+            "negative surface tension",
+            "air.surface_tension=-1",
+            "air.surface_tension",
+        ),
+        (
+            "negative background pressure",
+            "air.background_pressure=-5",
+            "air.background_pressure",
+        ),
+        (
+            "bad air band",
+            "air.density_band=[2, 3]",
+            "air.density_band",
+        ),
+        (
+            "a region both box and circle",
+            r#"air.region=[{x=[0,0.1],y=[0,0.1],radius=0.05}]"#,
+            "air.region[0]",
+        ),
+        (
+            "a region outside the tank",
+            r#"air.region=[{center=[0.9,0.1],radius=0.05}]"#,
+            "air.region[0]",
+        ),
+    ] {
+        v.push((what, tank.clone(), set(o), needle));
+    }
     v
 }
 

@@ -193,6 +193,9 @@ fn run_cavity(case: &sph_core::Case, end: f64) -> CavityRun {
         lining_pressure: vec![],
     };
     let mut trapped: Vec<usize> = vec![];
+    // The cavity must stay sealed for 3 samples (0.03 s): spray landing over
+    // the lid seals it for a sample or two before the cavity walls meet.
+    let mut run: Vec<(f64, f64, Vec<usize>)> = vec![];
     let mut next = 0.0;
     while sim.time < end {
         sim.step().unwrap();
@@ -206,10 +209,13 @@ fn run_cavity(case: &sph_core::Case, end: f64) -> CavityRun {
         let surf = water_surface(&sim.params.kernel, &f.pos, &kind, &vol);
         let lid = sim.body.as_ref().unwrap().keel.y + lid_offset;
         let c = cavity(&f.pos, &kind, &f.p, &surf, x0, lid, hb, top, dx);
-        if out.closure.is_none() && c.sealed {
-            out.closure = Some((sim.time, c.closure_y));
+        if out.closure.is_none() {
+            if !c.sealed {
+                run.clear();
+                continue;
+            }
             // The air in the cavity now is sealed in (ids index the frame).
-            trapped = (0..f.pos.len())
+            let air: Vec<usize> = (0..f.pos.len())
                 .filter(|&i| {
                     kind[i] == Kind::Air as u8
                         && f.pos[i].x <= x0 + hb
@@ -217,6 +223,13 @@ fn run_cavity(case: &sph_core::Case, end: f64) -> CavityRun {
                         && f.pos[i].y < c.closure_y
                 })
                 .collect();
+            run.push((sim.time, c.closure_y, air));
+            if run.len() < 3 {
+                continue;
+            }
+            let (t_c, y_c, air) = run.swap_remove(0);
+            out.closure = Some((t_c, y_c));
+            trapped = air;
             out.trapped = trapped.len();
         }
         if out.closure.is_some() {
@@ -287,5 +300,95 @@ fn sealed_cavity_pressure_rises_with_air_and_stays_zero_without() {
         lining.abs() < 0.2 * rho_g * d1,
         "single-phase cavity lining at {lining} Pa (0.2 rho g d_c = {})",
         0.2 * rho_g * d1
+    );
+}
+
+/// The bubble's centroid height and rise velocity (Hysing et al. 2009: the
+/// volume averages of y and v_y over the bubble).
+fn bubble_centroid(sim: &Simulation) -> (f64, f64) {
+    let pt = &sim.particles;
+    let (mut v, mut y, mut u) = (0.0, 0.0, 0.0);
+    for i in 0..pt.len() {
+        if pt.kind[i] == Kind::Air {
+            let vol = pt.mass[i] / pt.rho[i];
+            v += vol;
+            y += vol * pt.pos[i].y;
+            u += vol * pt.vel[i].y;
+        }
+    }
+    (y / v, u / v)
+}
+
+/// cases/rising_bubble.toml (Hysing et al. 2009, test case 2: density ratio
+/// 1000, viscosity ratio 100, Eotvos 125) at its default dx = R/10, to t = 1.
+/// Reference (MooNMD, sph-methods.md F.5): the rise velocity peaks at 0.2502
+/// (t = 0.732); the centroid is at 0.6871 at t = 1. Checked: the peak rise
+/// velocity over [0.1, 1] within 20 % and the centroid at t = 1 within 6 % (the
+/// errors at this resolution; scripts/rising_bubble.py refines it), and no air
+/// particle leaves the bubble's neighbourhood (the interface holds).
+#[test]
+fn rising_bubble_follows_hysing_test_case_2() {
+    let case = common::load("rising_bubble.toml", &[]);
+    let mut sim = Simulation::new(&case).unwrap();
+    let mut v_max: (f64, f64) = (0.0, 0.0);
+    while sim.time < 1.0 {
+        sim.step().unwrap();
+        let (_, v) = bubble_centroid(&sim);
+        // After the acoustic start-up (a few crossings of the box, 2 m / 20 m/s),
+        // in which the air's mean velocity spikes to 0.5 for about a millisecond.
+        if sim.time > 0.1 && v > v_max.1 {
+            v_max = (sim.time, v);
+        }
+    }
+    let (yc, _) = bubble_centroid(&sim);
+    let pt = &sim.particles;
+    let far = (0..pt.len())
+        .filter(|&i| pt.kind[i] == Kind::Air && (pt.pos[i].y - yc).abs() > 0.5)
+        .count();
+    let (e_v, e_y) = (v_max.1 / 0.2502 - 1.0, yc / 0.6871 - 1.0);
+    println!(
+        "rising bubble, dx = {}: peak rise velocity {:.4} at t = {:.3} ({:+.1} %), centroid at t = 1 {:.4} ({:+.1} %), {far} air particles astray",
+        case.resolution.dx,
+        v_max.1,
+        v_max.0,
+        100.0 * e_v,
+        yc,
+        100.0 * e_y
+    );
+    assert!(e_v.abs() < 0.20, "peak rise velocity {v_max:?}");
+    assert!(e_y.abs() < 0.06, "centroid {yc}");
+    assert_eq!(far, 0);
+}
+
+/// Failure mode (issue 8): the single-phase pair terms across the interface
+/// (air.interface = "plain": (p_a + p_b) pressure, no Riemann state) are not
+/// valid across the 1000:1 jump. In the still tank the air next to the water
+/// feels the water's hydrostatic gradient through the kernel (about 830 g), the
+/// interface breaks up within a few hundred steps, and the solver stops with a
+/// diagnosis naming the air particles that left, instead of writing garbage.
+#[test]
+fn plain_terms_across_the_interface_break_it_up_and_the_run_stops() {
+    let case = common::load("air_water_tank.toml", &["air.interface=plain"]);
+    let mut sim = Simulation::new(&case).unwrap();
+    let kind_of: Vec<Kind> = {
+        let mut k = vec![Kind::Wall; sim.particles.len()];
+        for i in 0..sim.particles.len() {
+            k[sim.particles.id[i] as usize] = sim.particles.kind[i];
+        }
+        k
+    };
+    let err = loop {
+        assert!(sim.time < 0.5, "the plain form survived 0.5 s");
+        if let Err(e) = sim.step() {
+            break e;
+        }
+    };
+    println!("plain interface terms: {err}");
+    assert!(err.count > 0);
+    assert!(
+        err.offenders
+            .iter()
+            .all(|o| kind_of[o.id as usize] == Kind::Air),
+        "{err}"
     );
 }

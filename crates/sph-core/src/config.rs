@@ -270,10 +270,39 @@ pub struct Air {
     /// Kinematic viscosity (m^2/s), air at 20 C.
     #[serde(default = "default_air_nu")]
     pub nu: f64,
+    /// The pair terms across the interface: "riemann" (the default) or "plain"
+    /// (the single-phase terms, for the failure test: the interface breaks up).
+    #[serde(default)]
+    pub interface: InterfaceForm,
+    /// Background pressure X (Pa) added to both phases' laws,
+    /// p = B [(rho / rho0)^gamma - 1] + X (Colagrossi & Landrini 2003): keeps a
+    /// closed domain's pressures positive, against the tensile instability.
+    /// 0 (the default) wherever a free surface or the air's open edge is at
+    /// atmospheric pressure: X would push those particles outward.
+    #[serde(default)]
+    pub background_pressure: f64,
+    /// Surface tension of the air-water interface (N/m); 0 (the default): none.
+    /// Only scenes where capillarity matters need it (the Eotvos number
+    /// rho g L^2 / sigma not large): a bubble, not a wedge entry.
+    #[serde(default)]
+    pub surface_tension: f64,
     /// Air density band (x air rho0) outside which the run is unstable: wider
     /// than the water's, since air is meant to compress.
     #[serde(default = "default_air_band")]
     pub density_band: [f64; 2],
+}
+
+/// How a pair of particles of different phases interacts.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum InterfaceForm {
+    /// The acoustic Riemann pair pressure and velocity (Rezavand et al. 2020).
+    #[default]
+    Riemann,
+    /// The single-phase (p_a + p_b) pressure and volume continuity of
+    /// Colagrossi & Landrini (2003) without a stabiliser: with gravity the air
+    /// next to the water feels the water's hydrostatic gradient, 830 g.
+    Plain,
 }
 
 /// A region of air: a box or a circle.
@@ -806,6 +835,8 @@ impl Case {
             positive("air.c0", c)?;
         }
         non_negative("air.nu", a.nu)?;
+        non_negative("air.surface_tension", a.surface_tension)?;
+        non_negative("air.background_pressure", a.background_pressure)?;
         let [lo, hi] = a.density_band;
         if !(lo > 0.0 && lo < 1.0 && hi > 1.0 && hi.is_finite()) {
             return Err(CaseError::new(
@@ -1186,6 +1217,22 @@ impl Case {
     /// Settings that are valid but likely to spoil the result, as messages.
     pub fn warnings(&self) -> Vec<String> {
         let mut w = Vec::new();
+        let open_top = !self
+            .tank
+            .as_ref()
+            .is_some_and(|t| t.walls.contains(&Side::Top));
+        if open_top
+            && self
+                .air
+                .as_ref()
+                .is_some_and(|a| a.background_pressure > 0.0)
+        {
+            w.push(
+                "air.background_pressure: the tank has an open top, so the scene has a free \
+                 surface (or the air an open edge), which a background pressure pushes outward"
+                    .to_string(),
+            );
+        }
         let ratio = self.c0() / self.max_speed();
         if ratio < 10.0 {
             w.push(format!(

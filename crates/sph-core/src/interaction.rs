@@ -23,7 +23,7 @@ use crate::config::{DensityDiffusion, WallModel, WallSlip};
 use crate::eos::Tait;
 use crate::params::Params;
 use crate::particles::{Kind, Vec2};
-use crate::terms::{continuity, diffusion, pressure, viscosity, xsph};
+use crate::terms::{continuity, diffusion, pressure, surface_tension, viscosity, xsph};
 use rayon::prelude::*;
 
 /// Read-only particle fields of the pass (sorted by cell).
@@ -98,6 +98,7 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
     let no_slip = prm.wall_slip == WallSlip::NoSlip;
     let use_xsph = prm.xsph_eps > 0.0;
     let mirror = prm.mirror.as_ref();
+    let riemann = prm.air.is_some_and(|a| a.riemann);
 
     acc.par_iter_mut()
         .zip(xsph_out.par_iter_mut())
@@ -126,7 +127,7 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
                 } else {
                     f.p[b]
                 };
-                acc += if fluid_b && kb != ka {
+                acc += if riemann && fluid_b && kb != ka {
                     let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
                     pressure::interface(m_b, p_a, p_b, rho_a, rho_b, z_a, z_b, &grad)
                 } else {
@@ -187,6 +188,7 @@ pub fn density_rate(
     let water = Diffusivity::of(prm, &prm.eos);
     let air = prm.air.map(|a| Diffusivity::of(prm, &a.eos));
     let two_phase = air.is_some();
+    let riemann = prm.air.is_some_and(|a| a.riemann);
     let dbc = prm.wall_model == WallModel::Dbc;
     let mirror = prm.mirror.as_ref();
 
@@ -212,7 +214,7 @@ pub fn density_rate(
             let grad = r_ab * prm.kernel.f(r2.sqrt());
             let (m_b, rho_b) = (f.mass[b], f.rho[b]);
             let v_ab = va - seen(&f.vel[b], m, mirror);
-            dr += if two_phase && fluid_a && fluid_b && kb != ka {
+            dr += if riemann && fluid_a && fluid_b && kb != ka {
                 let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
                 continuity::continuity_interface(rho_a, m_b, rho_b, z_a, z_b, &v_ab, &grad)
             } else if two_phase {
@@ -279,6 +281,66 @@ pub fn density_gradients(prm: &Params, cells: &CellList, f: &Fields, out: &mut [
             g += dg;
         });
         *g_a = diffusion::renormalised_gradient(mat, g);
+    });
+}
+
+/// Surface tension (terms/surface_tension.rs), added to `acc`: one gather for
+/// the colour gradient n (into `normal`), one for the curvature and the force.
+pub fn surface_tension(
+    prm: &Params,
+    cells: &CellList,
+    f: &Fields,
+    normal: &mut [Vec2],
+    acc: &mut [Vec2],
+) {
+    let Some(air) = prm.air.filter(|a| a.sigma > 0.0) else {
+        return;
+    };
+    let s2 = prm.kernel.support().powi(2);
+    let mirror = prm.mirror.as_ref();
+    let colour = |k: Kind| if k == Kind::Fluid { 1.0 } else { 0.0 };
+    normal.par_iter_mut().enumerate().for_each(|(a, n_a)| {
+        let ka = f.kind[a];
+        *n_a = Vec2::zeros();
+        if !ka.is_fluid() {
+            return;
+        }
+        cells.for_each_neighbour(f.pos, &f.pos[a], s2, mirror, |b, r_ab, r2, m| {
+            let kb = f.kind[b];
+            if !kb.is_fluid() || kb == ka || (b == a && !m) {
+                return;
+            }
+            let grad = r_ab * prm.kernel.f(r2.sqrt());
+            *n_a +=
+                surface_tension::normal_pair(f.mass[b] / f.rho[b], colour(ka), colour(kb), &grad);
+        });
+    });
+    let n_min = 0.01 / prm.h;
+    let share = 2.0 / (prm.eos.rho0 + air.eos.rho0);
+    let normal = &*normal;
+    acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
+        let n_a = normal[a];
+        if !f.kind[a].is_fluid() || n_a.norm() <= n_min {
+            return;
+        }
+        let nh_a = n_a.normalize();
+        let (mut num, mut den) = (0.0, 0.0);
+        cells.for_each_neighbour(f.pos, &f.pos[a], s2, mirror, |b, r_ab, r2, m| {
+            if !f.kind[b].is_fluid() || (b == a && !m) || normal[b].norm() <= n_min {
+                return;
+            }
+            let r = r2.sqrt();
+            let grad = r_ab * prm.kernel.f(r);
+            let nh_b = seen(&normal[b], m, mirror).normalize();
+            let (dn, dd) =
+                surface_tension::curvature_pair(f.mass[b] / f.rho[b], &nh_a, &nh_b, r, &grad);
+            num += dn;
+            den += dd;
+        });
+        if den > 0.0 {
+            let kappa = -2.0 * num / den;
+            *acc_a += n_a * (air.sigma * kappa * share);
+        }
     });
 }
 

@@ -48,6 +48,12 @@ pub struct AirPhase {
     pub nu: f64,
     /// Density band (x air rho0) outside which the run is unstable.
     pub density_band: (f64, f64),
+    /// Surface tension of the interface (N/m; 0: none).
+    pub sigma: f64,
+    /// Background pressure added to both phases' laws (Pa).
+    pub background: f64,
+    /// Riemann (true) or plain pair terms across the interface.
+    pub riemann: bool,
     /// Top of the air layer (m): the air's hydrostatic reference (its free
     /// surface, at zero gauge pressure).
     pub top: f64,
@@ -107,10 +113,20 @@ impl Params {
         }
     }
 
-    /// Pressure of a fluid particle from its density.
+    /// Pressure of a fluid particle from its density (with a two-phase run's
+    /// background pressure).
     #[inline]
     pub fn pressure(&self, k: Kind, rho: f64) -> f64 {
-        self.eos_of(k).pressure(rho)
+        match &self.air {
+            None => self.eos.pressure(rho),
+            Some(a) => self.eos_of(k).pressure(rho) + a.background,
+        }
+    }
+
+    /// The background pressure of a two-phase run (0 otherwise).
+    #[inline]
+    pub fn background(&self) -> f64 {
+        self.air.map_or(0.0, |a| a.background)
     }
 
     /// rho0 and the density band of a phase: (rho0, lo, hi).
@@ -204,6 +220,9 @@ impl Params {
                 eos: Tait::new(a.rho0, case.air_c0().expect("air is present"), a.gamma),
                 nu: a.nu,
                 density_band: (a.density_band[0], a.density_band[1]),
+                sigma: a.surface_tension,
+                background: a.background_pressure,
+                riemann: a.interface == crate::config::InterfaceForm::Riemann,
                 top: case.water_top() + a.layer,
             }),
         }

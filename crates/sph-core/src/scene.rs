@@ -39,8 +39,27 @@ pub fn build_particles(case: &Case) -> Particles {
                 let at = Vec2::new(x, y);
                 let p_h = if topmost { p_h + air_over(x) } else { p_h };
                 if let (true, Some(a)) = (case.in_air([x, y]), &prm.air) {
-                    // Air carved out of the water: the water's pressure there.
-                    let rho = a.eos.density(p_h);
+                    // Air carved out of the water (a bubble): at rest under its
+                    // own weight, at the water's pressure at the region's
+                    // middle plus the capillary jump sigma / R of a circle. (The
+                    // water's pressure at each point would give the air a
+                    // gradient rho_w g, a thousand times its weight.)
+                    let r = case
+                        .air
+                        .as_ref()
+                        .and_then(|c| c.region.iter().find(|r| r.contains([x, y])));
+                    let p_air = match r {
+                        Some(r) => {
+                            let b = r.bounds();
+                            let mid = 0.5 * (b[2] + b[3]);
+                            let p_mid = eos.rho0 * g_down * (w.y[1] - mid)
+                                + if topmost { air_over(x) } else { 0.0 };
+                            let laplace = r.radius.map_or(0.0, |rad| a.sigma / rad);
+                            p_mid + laplace + a.eos.rho0 * g_down * (mid - y)
+                        }
+                        None => p_h,
+                    };
+                    let rho = a.eos.density(p_air);
                     parts.push(Kind::Air, at, vel, rho, rho * cell_area);
                     continue;
                 }

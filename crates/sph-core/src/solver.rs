@@ -43,6 +43,8 @@ pub struct Simulation {
     ghost: Vec<Vec2>,
     /// The pressure each wall particle shows the air (two-phase runs only).
     p_air: Vec<f64>,
+    /// Colour gradients (surface tension only).
+    normal: Vec<Vec2>,
     /// Renormalised density gradients (Antuono diffusion only).
     grad_rho: Vec<Vec2>,
     /// The moving body, if the scene has one.
@@ -85,6 +87,7 @@ impl Simulation {
             wall: vec![WallState::default(); n],
             ghost: vec![Vec2::zeros(); n],
             p_air: Vec::new(),
+            normal: Vec::new(),
             grad_rho: Vec::new(),
             body,
             body_force: Vec2::zeros(),
@@ -184,6 +187,10 @@ impl Simulation {
             ghost: &self.ghost,
         };
         interaction::forces(prm, &self.cells, &fields, &mut pt.acc, &mut pt.xsph);
+        if prm.air.is_some_and(|a| a.sigma > 0.0) {
+            self.normal.resize(pt.len(), Vec2::zeros());
+            interaction::surface_tension(prm, &self.cells, &fields, &mut self.normal, &mut pt.acc);
+        }
         if let Some(b) = &self.body {
             let (f, m) = interaction::body_force(prm, &self.cells, &fields, kin.centre);
             self.body_force = b.whole(f);

@@ -97,16 +97,16 @@ pub fn adami_extrapolate(
                 p: pw,
                 // The water's law even for air neighbours: m_w / rho_w stays the
                 // wall particle's volume dx^2.
-                rho: prm.eos.density(pw),
+                rho: prm.eos.density(pw - prm.background()),
                 ghost: vel[w] * 2.0 - svw / sv,
                 p_air: p_air.unwrap_or(pw),
             }
         } else {
             WallState {
-                p: 0.0,
+                p: prm.background(),
                 rho: prm.eos.rho0,
                 ghost: vel[w],
-                p_air: 0.0,
+                p_air: prm.background(),
             }
         };
     });

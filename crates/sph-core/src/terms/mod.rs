@@ -8,5 +8,6 @@
 pub mod continuity;
 pub mod diffusion;
 pub mod pressure;
+pub mod surface_tension;
 pub mod viscosity;
 pub mod xsph;

@@ -48,9 +48,12 @@ def cavity_history(out_dir) -> Dict[str, np.ndarray]:
     return {n: np.array([r[k] for r in rows]) for k, n in enumerate(names)}
 
 
-def closure(hist: Dict[str, np.ndarray]):
-    """The first sealed frame: (time, closure height), or None."""
-    k = np.flatnonzero(hist["sealed"])
-    if len(k) == 0:
-        return None
-    return float(hist["t"][k[0]]), float(hist["closure_y"][k[0]])
+def closure(hist: Dict[str, np.ndarray], persist: int = 3):
+    """The closure: the first frame from which the cavity stays sealed for
+    `persist` frames (spray landing over the lid seals it for a frame or two
+    before the cavity walls meet), as (time, closure height); None if never."""
+    s = np.asarray(hist["sealed"], bool)
+    for k in range(len(s) - persist + 1):
+        if s[k:k + persist].all():
+            return float(hist["t"][k]), float(hist["closure_y"][k])
+    return None
