@@ -274,6 +274,11 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
             "air.background_pressure",
         ),
         (
+            "free slip on a side without a wall",
+            r#"tank.free_slip=["top"]"#,
+            "tank.free_slip[0]",
+        ),
+        (
             "bad air band",
             "air.density_band=[2, 3]",
             "air.density_band",

@@ -323,9 +323,12 @@ fn bubble_centroid(sim: &Simulation) -> (f64, f64) {
 /// 1000, viscosity ratio 100, Eotvos 125) at its default dx = R/10, to t = 1.
 /// Reference (MooNMD, sph-methods.md F.5): the rise velocity peaks at 0.2502
 /// (t = 0.732); the centroid is at 0.6871 at t = 1. Checked: the peak rise
-/// velocity over [0.1, 1] within 20 % and the centroid at t = 1 within 6 % (the
-/// errors at this resolution; scripts/rising_bubble.py refines it), and no air
-/// particle leaves the bubble's neighbourhood (the interface holds).
+/// velocity over [0.1, 1] within 10 % and the centroid at t = 1 within 4 %
+/// (the errors at this resolution; scripts/rising_bubble.py refines it), and no
+/// air particle leaves the bubble's neighbourhood (the interface holds). The
+/// side walls are free-slip, as in the benchmark: with no-slip sides (the
+/// water's viscosity is high, Re = 35) the centroid lags by 4.4 % at t = 1 and
+/// the peak velocity by 14 %.
 #[test]
 fn rising_bubble_follows_hysing_test_case_2() {
     let case = common::load("rising_bubble.toml", &[]);
@@ -355,8 +358,8 @@ fn rising_bubble_follows_hysing_test_case_2() {
         yc,
         100.0 * e_y
     );
-    assert!(e_v.abs() < 0.20, "peak rise velocity {v_max:?}");
-    assert!(e_y.abs() < 0.06, "centroid {yc}");
+    assert!(e_v.abs() < 0.10, "peak rise velocity {v_max:?}");
+    assert!(e_y.abs() < 0.04, "centroid {yc}");
     assert_eq!(far, 0);
 }
 

@@ -81,6 +81,10 @@ pub struct Tank {
     /// Layers of wall particles; default: enough to fill the kernel support, ceil(2h/dx).
     #[serde(default)]
     pub layers: Option<usize>,
+    /// Walls that stay free-slip when `physics.wall_slip` is "no_slip" (a
+    /// benchmark with no-slip floor and free-slip sides).
+    #[serde(default)]
+    pub free_slip: Vec<Side>,
 }
 
 fn default_walls() -> Vec<Side> {
@@ -783,6 +787,7 @@ impl Case {
                 height: d + above.max(air),
                 walls: default_walls(),
                 layers: None,
+                free_slip: vec![],
             });
             self.water = vec![WaterBlock {
                 x: [0.0, w],
@@ -1018,6 +1023,14 @@ impl Case {
                 "resolution.dx",
                 format!("{dx} would put {cells:.2e} particles in the tank (limit 5e8)"),
             ));
+        }
+        for (i, s) in tank.free_slip.iter().enumerate() {
+            if !tank.walls.contains(s) {
+                return Err(CaseError::new(
+                    format!("tank.free_slip[{i}]"),
+                    format!("{s:?} has no wall (tank.walls = {:?})", tank.walls),
+                ));
+            }
         }
         if let Some(l) = tank.layers {
             if l == 0 || l > 20 {

@@ -19,7 +19,7 @@
 //! interface they would smear the thousandfold density jump).
 
 use crate::cells::{CellList, Mirror};
-use crate::config::{DensityDiffusion, WallModel, WallSlip};
+use crate::config::{DensityDiffusion, WallModel};
 use crate::eos::Tait;
 use crate::params::Params;
 use crate::particles::{Kind, Vec2};
@@ -38,6 +38,8 @@ pub struct Fields<'a> {
     pub kind: &'a [Kind],
     /// Velocity a wall particle shows to the viscous term (no-slip ghost velocity).
     pub ghost: &'a [Vec2],
+    /// Boundary particles that show no tangential stress (free-slip walls).
+    pub slip: &'a [bool],
 }
 
 /// A neighbour's velocity, mirrored for an image.
@@ -95,7 +97,6 @@ fn viscous(
 pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph_out: &mut [Vec2]) {
     let s2 = prm.kernel.support().powi(2);
     let g = prm.gravity;
-    let no_slip = prm.wall_slip == WallSlip::NoSlip;
     let use_xsph = prm.xsph_eps > 0.0;
     let mirror = prm.mirror.as_ref();
     let riemann = prm.air.is_some_and(|a| a.riemann);
@@ -141,7 +142,7 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
                     if use_xsph && kb == ka {
                         xs -= xsph::xsph(m_b, rho_a, rho_b, &vv, w);
                     }
-                } else if no_slip {
+                } else if !f.slip[b] {
                     let vv = va - seen(&f.ghost[b], m, mirror);
                     acc += viscous(prm, ka, ka, m_b, rho_a, rho_b, &r_ab, &vv, &grad);
                 }
@@ -352,7 +353,6 @@ pub fn surface_tension(
 /// (M_z = sum_w (x_w - centre) x F_w, anticlockwise).
 pub fn body_force(prm: &Params, cells: &CellList, f: &Fields, centre: Vec2) -> (Vec2, f64) {
     let s2 = prm.kernel.support().powi(2);
-    let no_slip = prm.wall_slip == WallSlip::NoSlip;
     let mirror = prm.mirror.as_ref();
     let per: Vec<(Vec2, f64)> = (0..f.pos.len())
         .into_par_iter()
@@ -371,7 +371,7 @@ pub fn body_force(prm: &Params, cells: &CellList, f: &Fields, centre: Vec2) -> (
                 let (m_w, rho_w, rho_f) = (f.mass[w], f.rho[w], f.rho[b]);
                 let p_w = if kf == Kind::Air { f.p_air[w] } else { f.p[w] };
                 let mut a = pressure::pressure(m_w, f.p[b], p_w, rho_f, rho_w, &grad);
-                if no_slip {
+                if !f.slip[w] {
                     let vv = seen(&f.vel[b], m, mirror) - f.ghost[w];
                     a += viscous(prm, kf, kf, m_w, rho_f, rho_w, &r_fw, &vv, &grad);
                 }

@@ -39,6 +39,10 @@ pub struct Params {
     pub bounds: Bounds,
     /// The air phase of a two-phase run.
     pub air: Option<AirPhase>,
+    /// Tank walls that stay free-slip under a no-slip `wall_slip`, and the
+    /// tank's inner width and height (to tell a wall particle's side).
+    pub free_slip: Vec<crate::config::Side>,
+    pub tank: (f64, f64),
 }
 
 /// The light phase: its own equation of state and viscosity.
@@ -104,6 +108,24 @@ impl Bounds {
 }
 
 impl Params {
+    /// Whether a boundary particle shows no tangential stress to the fluid:
+    /// every wall when `wall_slip` is free, else the walls of `free_slip` sides.
+    #[inline]
+    pub fn slips(&self, k: Kind, p: &Vec2) -> bool {
+        use crate::config::Side;
+        if self.wall_slip == WallSlip::Free {
+            return true;
+        }
+        if k != Kind::Wall || self.free_slip.is_empty() {
+            return false;
+        }
+        let on = |s: Side| self.free_slip.contains(&s);
+        (p.x < 0.0 && on(Side::Left))
+            || (p.x > self.tank.0 && on(Side::Right))
+            || (p.y < 0.0 && on(Side::Bottom))
+            || (p.y > self.tank.1 && on(Side::Top))
+    }
+
     /// The equation of state of a fluid particle's phase.
     #[inline]
     pub fn eos_of(&self, k: Kind) -> &Tait {
@@ -216,6 +238,8 @@ impl Params {
             mirror: case.symmetry_plane().map(|x0| crate::cells::Mirror { x0 }),
             density_band: (p.density_band[0], p.density_band[1]),
             bounds: Bounds::of(case),
+            free_slip: case.tank().free_slip.clone(),
+            tank: (case.tank().width, case.tank().height),
             air: case.air.as_ref().map(|a| AirPhase {
                 eos: Tait::new(a.rho0, case.air_c0().expect("air is present"), a.gamma),
                 nu: a.nu,
