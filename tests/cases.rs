@@ -37,6 +37,16 @@ fn shipped_cases_check() {
     }
 }
 
+/// One bad input per (what, override, needle) on the case text `base`.
+fn with_sets<'a>(
+    base: &str,
+    list: impl IntoIterator<Item = (&'static str, &'a str, &'static str)>,
+) -> Vec<(&'static str, String, Vec<String>, &'static str)> {
+    list.into_iter()
+        .map(|(what, o, needle)| (what, base.to_string(), vec![o.to_string()], needle))
+        .collect()
+}
+
 /// (what is wrong, case text or override, words the message must contain)
 fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
     let good = std::fs::read_to_string(common::case_path("hydrostatic.toml")).unwrap();
@@ -111,191 +121,195 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
         ),
     ];
     // Unphysical or inconsistent values, each on its own key.
-    for (what, o, needle) in [
-        (
-            "overlapping blocks",
-            "water=[{x=[0,0.6],y=[0,0.5]},{x=[0.4,1],y=[0,0.5]}]",
-            "overlaps",
-        ),
-        (
-            "out-of-range override index",
-            "water.3.x=[0,1]",
-            "out of range",
-        ),
-        ("negative sound speed", "fluid.c0=-5", "fluid.c0"),
-        ("zero reference density", "fluid.rho0=0", "fluid.rho0"),
-        ("zero end time", "time.end=0", "time.end"),
-        ("CFL above 2", "time.cfl=3", "time.cfl"),
-        (
-            "h/dx out of range",
-            "resolution.h_over_dx=5",
-            "resolution.h_over_dx",
-        ),
-        ("no wall layers", "tank.layers=0", "tank.layers"),
-        ("XSPH above 1", "physics.xsph_eps=1.5", "physics.xsph_eps"),
-        ("negative viscosity", "physics.alpha=-0.1", "physics.alpha"),
-        (
-            "negative frame interval",
-            "output.frame_interval=-1",
-            "output.frame_interval",
-        ),
-        (
-            "series every 0 steps",
-            "output.series_every=0",
-            "output.series_every",
-        ),
-        (
-            "infinite gravity",
-            "physics.gravity=[0,inf]",
-            "physics.gravity",
-        ),
-        (
-            "damping zone over half the tank",
-            r#"damping=[{side="left",width=0.8}]"#,
-            "damping[0].width",
-        ),
-        (
-            "two zones on one side",
-            r#"damping=[{side="left"},{side="left"}]"#,
-            "damping[1].side",
-        ),
-        (
-            "density band not around 1",
-            "physics.density_band=[1.1, 2.0]",
-            "physics.density_band",
-        ),
-        (
-            "pulse of zero width",
-            r#"pulse={shape="plane",center=[0.5,0.25],amplitude=1,width=0}"#,
-            "pulse.width",
-        ),
-    ] {
-        v.push((what, good.clone(), set(o), needle));
-    }
+    v.extend(with_sets(
+        &good,
+        [
+            (
+                "overlapping blocks",
+                "water=[{x=[0,0.6],y=[0,0.5]},{x=[0.4,1],y=[0,0.5]}]",
+                "overlaps",
+            ),
+            (
+                "out-of-range override index",
+                "water.3.x=[0,1]",
+                "out of range",
+            ),
+            ("negative sound speed", "fluid.c0=-5", "fluid.c0"),
+            ("zero reference density", "fluid.rho0=0", "fluid.rho0"),
+            ("zero end time", "time.end=0", "time.end"),
+            ("CFL above 2", "time.cfl=3", "time.cfl"),
+            (
+                "h/dx out of range",
+                "resolution.h_over_dx=5",
+                "resolution.h_over_dx",
+            ),
+            ("no wall layers", "tank.layers=0", "tank.layers"),
+            ("XSPH above 1", "physics.xsph_eps=1.5", "physics.xsph_eps"),
+            ("negative viscosity", "physics.alpha=-0.1", "physics.alpha"),
+            (
+                "negative frame interval",
+                "output.frame_interval=-1",
+                "output.frame_interval",
+            ),
+            (
+                "series every 0 steps",
+                "output.series_every=0",
+                "output.series_every",
+            ),
+            (
+                "infinite gravity",
+                "physics.gravity=[0,inf]",
+                "physics.gravity",
+            ),
+            (
+                "damping zone over half the tank",
+                r#"damping=[{side="left",width=0.8}]"#,
+                "damping[0].width",
+            ),
+            (
+                "two zones on one side",
+                r#"damping=[{side="left"},{side="left"}]"#,
+                "damping[1].side",
+            ),
+            (
+                "density band not around 1",
+                "physics.density_band=[1.1, 2.0]",
+                "physics.density_band",
+            ),
+            (
+                "pulse of zero width",
+                r#"pulse={shape="plane",center=[0.5,0.25],amplitude=1,width=0}"#,
+                "pulse.width",
+            ),
+        ],
+    ));
     let wedge = std::fs::read_to_string(common::case_path("wedge.toml")).unwrap();
-    for (what, o, needle) in [
-        (
-            "deadrise of 0 deg",
-            "body.deadrise_deg=0",
-            "body.deadrise_deg",
-        ),
-        (
-            "deadrise of 90 deg",
-            "body.deadrise_deg=90",
-            "body.deadrise_deg",
-        ),
-        (
-            "body outside the domain",
-            "body.keel=[0.05,0.6]",
-            "body.keel",
-        ),
-        ("negative entry speed", "body.speed=-1", "body.speed"),
-        (
-            "half-breadth under 4 dx",
-            "body.half_breadth=0.005",
-            "body.half_breadth",
-        ),
-        (
-            "probe too far out",
-            "body.probe_offset=3",
-            "body.probe_offset",
-        ),
-        (
-            "nothing wetted",
-            "body.wetted_fraction=0",
-            "body.wetted_fraction",
-        ),
-        (
-            "table motion without a table",
-            "body.motion=table",
-            "body.velocity_table",
-        ),
-        ("negative sea depth", "sea.depth=-1", "sea.depth"),
-        (
-            "mass on a body at constant speed",
-            "body.mass=10",
-            "body.motion",
-        ),
-    ] {
-        v.push((what, wedge.clone(), set(o), needle));
-    }
+    v.extend(with_sets(
+        &wedge,
+        [
+            (
+                "deadrise of 0 deg",
+                "body.deadrise_deg=0",
+                "body.deadrise_deg",
+            ),
+            (
+                "deadrise of 90 deg",
+                "body.deadrise_deg=90",
+                "body.deadrise_deg",
+            ),
+            (
+                "body outside the domain",
+                "body.keel=[0.05,0.6]",
+                "body.keel",
+            ),
+            ("negative entry speed", "body.speed=-1", "body.speed"),
+            (
+                "half-breadth under 4 dx",
+                "body.half_breadth=0.005",
+                "body.half_breadth",
+            ),
+            (
+                "probe too far out",
+                "body.probe_offset=3",
+                "body.probe_offset",
+            ),
+            (
+                "nothing wetted",
+                "body.wetted_fraction=0",
+                "body.wetted_fraction",
+            ),
+            (
+                "table motion without a table",
+                "body.motion=table",
+                "body.velocity_table",
+            ),
+            ("negative sea depth", "sea.depth=-1", "sea.depth"),
+            (
+                "mass on a body at constant speed",
+                "body.mass=10",
+                "body.motion",
+            ),
+        ],
+    ));
     let drop = std::fs::read_to_string(common::case_path("wedge_drop.toml")).unwrap();
-    for (what, o, needle) in [
-        ("free body of zero mass", "body.mass=0", "body.mass"),
-        (
-            "free rotation without inertia",
-            r#"body.free=["y","rotation"]"#,
-            "body.inertia",
-        ),
-        (
-            "sideways motion with a symmetry plane",
-            r#"body.free=["x","y"]"#,
-            "body.free",
-        ),
-        (
-            "a degree of freedom listed twice",
-            r#"body.free=["y","y"]"#,
-            "body.free[1]",
-        ),
-        (
-            "unknown degree of freedom",
-            r#"body.free=["z"]"#,
-            "body.free",
-        ),
-        (
-            "negative release time",
-            "body.release_time=-1",
-            "body.release_time",
-        ),
-    ] {
-        v.push((what, drop.clone(), set(o), needle));
-    }
+    v.extend(with_sets(
+        &drop,
+        [
+            ("free body of zero mass", "body.mass=0", "body.mass"),
+            (
+                "free rotation without inertia",
+                r#"body.free=["y","rotation"]"#,
+                "body.inertia",
+            ),
+            (
+                "sideways motion with a symmetry plane",
+                r#"body.free=["x","y"]"#,
+                "body.free",
+            ),
+            (
+                "a degree of freedom listed twice",
+                r#"body.free=["y","y"]"#,
+                "body.free[1]",
+            ),
+            (
+                "unknown degree of freedom",
+                r#"body.free=["z"]"#,
+                "body.free",
+            ),
+            (
+                "negative release time",
+                "body.release_time=-1",
+                "body.release_time",
+            ),
+        ],
+    ));
     let tank = std::fs::read_to_string(common::case_path("air_water_tank.toml")).unwrap();
-    for (what, o, needle) in [
-        ("air heavier than water", "air.rho0=2000", "air.rho0"),
-        ("air exponent below 1", "air.gamma=0.5", "air.gamma"),
-        ("negative air sound speed", "air.c0=-1", "air.c0"),
-        ("air layer above the walls", "air.layer=1.0", "air.layer"),
-        ("air layer thinner than dx", "air.layer=0.001", "air.layer"),
-        ("no air at all", "air.layer=0", "air"),
-        (
-            "DBC walls with air",
-            "physics.wall_model=dbc",
-            "physics.wall_model",
-        ),
-        (
-            "negative surface tension",
-            "air.surface_tension=-1",
-            "air.surface_tension",
-        ),
-        (
-            "negative background pressure",
-            "air.background_pressure=-5",
-            "air.background_pressure",
-        ),
-        (
-            "free slip on a side without a wall",
-            r#"tank.free_slip=["top"]"#,
-            "tank.free_slip[0]",
-        ),
-        (
-            "bad air band",
-            "air.density_band=[2, 3]",
-            "air.density_band",
-        ),
-        (
-            "a region both box and circle",
-            r#"air.region=[{x=[0,0.1],y=[0,0.1],radius=0.05}]"#,
-            "air.region[0]",
-        ),
-        (
-            "a region outside the tank",
-            r#"air.region=[{center=[0.9,0.1],radius=0.05}]"#,
-            "air.region[0]",
-        ),
-    ] {
-        v.push((what, tank.clone(), set(o), needle));
-    }
+    v.extend(with_sets(
+        &tank,
+        [
+            ("air heavier than water", "air.rho0=2000", "air.rho0"),
+            ("air exponent below 1", "air.gamma=0.5", "air.gamma"),
+            ("negative air sound speed", "air.c0=-1", "air.c0"),
+            ("air layer above the walls", "air.layer=1.0", "air.layer"),
+            ("air layer thinner than dx", "air.layer=0.001", "air.layer"),
+            ("no air at all", "air.layer=0", "air"),
+            (
+                "DBC walls with air",
+                "physics.wall_model=dbc",
+                "physics.wall_model",
+            ),
+            (
+                "negative surface tension",
+                "air.surface_tension=-1",
+                "air.surface_tension",
+            ),
+            (
+                "negative background pressure",
+                "air.background_pressure=-5",
+                "air.background_pressure",
+            ),
+            (
+                "free slip on a side without a wall",
+                r#"tank.free_slip=["top"]"#,
+                "tank.free_slip[0]",
+            ),
+            (
+                "bad air band",
+                "air.density_band=[2, 3]",
+                "air.density_band",
+            ),
+            (
+                "a region both box and circle",
+                r#"air.region=[{x=[0,0.1],y=[0,0.1],radius=0.05}]"#,
+                "air.region[0]",
+            ),
+            (
+                "a region outside the tank",
+                r#"air.region=[{center=[0.9,0.1],radius=0.05}]"#,
+                "air.region[0]",
+            ),
+        ],
+    ));
     v
 }
 

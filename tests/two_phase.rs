@@ -7,41 +7,46 @@ mod common;
 
 use sph_core::{Kind, Simulation, Vec2};
 
-/// The water fraction C(x) = sum_water W V / sum_fluid W V (Shepard colour
-/// function); the interface is its 0.5 contour.
-fn water_fraction(sim: &Simulation, x: &Vec2) -> f64 {
+/// Heights of the interface, the 0.5 contour of the water fraction
+/// C = sum_water W V / sum_fluid W V (the Shepard interpolation of the colour
+/// 1 in water, 0 in air, by `postprocess::interpolate`), above each station x,
+/// searched on a grid of spacing dx/50 in [lo, hi] and interpolated linearly
+/// between its points.
+fn interface_heights(sim: &Simulation, stations: &[f64], lo: f64, hi: f64) -> Vec<f64> {
+    use sph_core::postprocess::{interpolate, Interp};
     let pt = &sim.particles;
-    let k = &sim.params.kernel;
-    let (mut num, mut den) = (0.0, 0.0);
-    sim.cells()
-        .for_each_neighbour(&pt.pos, x, k.support().powi(2), None, |b, _, r2, _| {
-            if pt.kind[b].is_fluid() {
-                let wv = k.w(r2.sqrt()) * pt.mass[b] / pt.rho[b];
-                den += wv;
-                if pt.kind[b] == Kind::Fluid {
-                    num += wv;
-                }
-            }
-        });
-    if den > 0.0 {
-        num / den
-    } else {
-        0.0
-    }
-}
-
-/// The height of the C = 0.5 contour above x, by bisection in [lo, hi].
-fn interface_height(sim: &Simulation, x: f64, lo: f64, hi: f64) -> f64 {
-    let (mut a, mut b) = (lo, hi);
-    for _ in 0..30 {
-        let m = 0.5 * (a + b);
-        if water_fraction(sim, &Vec2::new(x, m)) >= 0.5 {
-            a = m;
-        } else {
-            b = m;
-        }
-    }
-    0.5 * (a + b)
+    let fluid: Vec<usize> = (0..pt.len()).filter(|&i| pt.kind[i].is_fluid()).collect();
+    let pos: Vec<Vec2> = fluid.iter().map(|&i| pt.pos[i]).collect();
+    let vol: Vec<f64> = fluid.iter().map(|&i| pt.mass[i] / pt.rho[i]).collect();
+    let colour: Vec<f64> = fluid
+        .iter()
+        .map(|&i| if pt.kind[i] == Kind::Fluid { 1.0 } else { 0.0 })
+        .collect();
+    let n = ((hi - lo) / (sim.params.dx / 50.0)).round() as usize;
+    let ys: Vec<f64> = (0..=n)
+        .map(|k| lo + (hi - lo) * k as f64 / n as f64)
+        .collect();
+    let points: Vec<Vec2> = stations
+        .iter()
+        .flat_map(|&x| ys.iter().map(move |&y| Vec2::new(x, y)))
+        .collect();
+    let c = interpolate(
+        &sim.params.kernel,
+        &pos,
+        &vol,
+        &colour,
+        &points,
+        Interp::Shepard,
+    );
+    c.chunks(ys.len())
+        .map(|col| {
+            let k = (0..n)
+                .find(|&k| col[k].0 >= 0.5 && col[k + 1].0 < 0.5)
+                .expect("the interface lies in the search window");
+            let (c0, c1) = (col[k].0, col[k + 1].0);
+            ys[k] + (c0 - 0.5) / (c0 - c1) * (ys[k + 1] - ys[k])
+        })
+        .collect()
 }
 
 /// Still air (1.204 kg/m^3) over still water, 2 s at dx = 1 cm (25 spacings of
@@ -84,10 +89,7 @@ fn still_air_over_still_water_keeps_a_flat_sharp_interface() {
         // interface's shape every 0.05 s.
         next += 0.01;
         if (sim.time / 0.05).round() as i64 != ((sim.time - 0.01) / 0.05).round() as i64 {
-            let hs: Vec<f64> = stations
-                .iter()
-                .map(|&x| interface_height(&sim, x, y0 - 5.0 * dx, y0 + 5.0 * dx))
-                .collect();
+            let hs = interface_heights(&sim, &stations, y0 - 5.0 * dx, y0 + 5.0 * dx);
             let spread = hs.iter().cloned().fold(f64::MIN, f64::max)
                 - hs.iter().cloned().fold(f64::MAX, f64::min);
             worst_spread = worst_spread.max(spread);

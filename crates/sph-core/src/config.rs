@@ -735,6 +735,18 @@ fn positive(key: &str, v: f64) -> Result<(), CaseError> {
     }
 }
 
+/// A density band [lo, hi] x rho0 must bracket 1.
+fn density_band(key: &str, [lo, hi]: [f64; 2]) -> Result<(), CaseError> {
+    if lo > 0.0 && lo < 1.0 && hi > 1.0 && hi.is_finite() {
+        Ok(())
+    } else {
+        Err(CaseError::new(
+            key,
+            format!("must be [lo, hi] with 0 < lo < 1 < hi, got [{lo}, {hi}]"),
+        ))
+    }
+}
+
 fn non_negative(key: &str, v: f64) -> Result<(), CaseError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
@@ -842,13 +854,7 @@ impl Case {
         non_negative("air.nu", a.nu)?;
         non_negative("air.surface_tension", a.surface_tension)?;
         non_negative("air.background_pressure", a.background_pressure)?;
-        let [lo, hi] = a.density_band;
-        if !(lo > 0.0 && lo < 1.0 && hi > 1.0 && hi.is_finite()) {
-            return Err(CaseError::new(
-                "air.density_band",
-                format!("must be [lo, hi] with 0 < lo < 1 < hi, got [{lo}, {hi}]"),
-            ));
-        }
+        density_band("air.density_band", a.density_band)?;
         if self.physics.wall_model != WallModel::Adami {
             return Err(CaseError::new(
                 "physics.wall_model",
@@ -993,13 +999,7 @@ impl Case {
         let dx = self.resolution.dx;
         positive("resolution.dx", dx)?;
         positive("resolution.h_over_dx", self.resolution.h_over_dx)?;
-        let [lo, hi] = self.physics.density_band;
-        if !(lo > 0.0 && lo < 1.0 && hi > 1.0 && hi.is_finite()) {
-            return Err(CaseError::new(
-                "physics.density_band",
-                format!("must be [lo, hi] with 0 < lo < 1 < hi, got [{lo}, {hi}]"),
-            ));
-        }
+        density_band("physics.density_band", self.physics.density_band)?;
         if !(0.5..=3.0).contains(&self.resolution.h_over_dx) {
             return Err(CaseError::new(
                 "resolution.h_over_dx",

@@ -12,11 +12,11 @@
 //! symmetric (p_a + p_b) form within a phase and takes the pressure of the
 //! pair's acoustic Riemann problem across the interface (`pressure::interface`,
 //! Rezavand et al. 2020); continuity takes the neighbour's volume, and across
-//! the interface the Riemann velocity (`continuity::continuity_interface`); walls show the air a pressure extrapolated from the
-//! air alone (walls.rs); the
-//! viscosity takes the harmonic mean of the two phases' viscosities, and density
-//! diffusion and XSPH act only between particles of one phase (across the
-//! interface they would smear the thousandfold density jump).
+//! the interface the Riemann velocity (`continuity::continuity_interface`);
+//! walls show the air a pressure extrapolated from the air alone (walls.rs);
+//! the viscosity takes the harmonic mean of the two phases' viscosities; and
+//! density diffusion and XSPH act only between particles of one phase (across
+//! the interface they would smear the thousandfold density jump).
 
 use crate::cells::{CellList, Mirror};
 use crate::config::{DensityDiffusion, WallModel};
@@ -38,8 +38,6 @@ pub struct Fields<'a> {
     pub kind: &'a [Kind],
     /// Velocity a wall particle shows to the viscous term (no-slip ghost velocity).
     pub ghost: &'a [Vec2],
-    /// Boundary particles that show no tangential stress (free-slip walls).
-    pub slip: &'a [bool],
 }
 
 /// A neighbour's velocity, mirrored for an image.
@@ -142,7 +140,7 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
                     if use_xsph && kb == ka {
                         xs -= xsph::xsph(m_b, rho_a, rho_b, &vv, w);
                     }
-                } else if !f.slip[b] {
+                } else if !prm.slips(kb, &f.pos[b]) {
                     let vv = va - seen(&f.ghost[b], m, mirror);
                     acc += viscous(prm, ka, ka, m_b, rho_a, rho_b, &r_ab, &vv, &grad);
                 }
@@ -371,7 +369,7 @@ pub fn body_force(prm: &Params, cells: &CellList, f: &Fields, centre: Vec2) -> (
                 let (m_w, rho_w, rho_f) = (f.mass[w], f.rho[w], f.rho[b]);
                 let p_w = if kf == Kind::Air { f.p_air[w] } else { f.p[w] };
                 let mut a = pressure::pressure(m_w, f.p[b], p_w, rho_f, rho_w, &grad);
-                if !f.slip[w] {
+                if !prm.slips(Kind::Body, &f.pos[w]) {
                     let vv = seen(&f.vel[b], m, mirror) - f.ghost[w];
                     a += viscous(prm, kf, kf, m_w, rho_f, rho_w, &r_fw, &vv, &grad);
                 }

@@ -45,8 +45,6 @@ pub struct Simulation {
     p_air: Vec<f64>,
     /// Colour gradients (surface tension only).
     normal: Vec<Vec2>,
-    /// Boundary particles without tangential stress (free-slip walls).
-    slip: Vec<bool>,
     /// Renormalised density gradients (Antuono diffusion only).
     grad_rho: Vec<Vec2>,
     /// The moving body, if the scene has one.
@@ -90,7 +88,6 @@ impl Simulation {
             ghost: vec![Vec2::zeros(); n],
             p_air: Vec::new(),
             normal: Vec::new(),
-            slip: vec![false; n],
             grad_rho: Vec::new(),
             body,
             body_force: Vec2::zeros(),
@@ -175,11 +172,6 @@ impl Simulation {
                     .for_each(|(g, v)| *g = *v);
             }
         }
-        self.slip
-            .par_iter_mut()
-            .zip(pt.pos.par_iter())
-            .zip(pt.kind.par_iter())
-            .for_each(|((s, x), k)| *s = k.is_solid() && prm.slips(*k, x));
         let fields = Fields {
             pos: &pt.pos,
             vel: &pt.vel,
@@ -193,7 +185,6 @@ impl Simulation {
             mass: &pt.mass,
             kind: &pt.kind,
             ghost: &self.ghost,
-            slip: &self.slip,
         };
         interaction::forces(prm, &self.cells, &fields, &mut pt.acc, &mut pt.xsph);
         if prm.air.is_some_and(|a| a.sigma > 0.0) {
@@ -245,7 +236,6 @@ impl Simulation {
             mass: &pt.mass,
             kind: &pt.kind,
             ghost: &self.ghost,
-            slip: &self.slip,
         };
         if self.params.diffusion == DensityDiffusion::Antuono {
             self.grad_rho.resize(pt.len(), Vec2::zeros());
