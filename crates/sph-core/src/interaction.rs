@@ -51,8 +51,10 @@ fn seen(v: &Vec2, mirrored: bool, m: Option<&Mirror>) -> Vec2 {
 
 /// Viscous acceleration of a by b: laminar and artificial, with `kb` the phase
 /// whose viscosity b shows (a wall shows a's own). `vv` is v_a minus the
-/// velocity b shows (a wall's ghost velocity).
-#[inline]
+/// velocity b shows (a wall's ghost velocity). Always inlined: called out of
+/// line from the neighbour loop (the compiler declined) it and the
+/// hydrostatic difference cost the dam break 8 % of its throughput.
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn viscous(
     prm: &Params,

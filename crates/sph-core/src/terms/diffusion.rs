@@ -33,7 +33,7 @@ pub fn molteni(
 /// Hydrostatic density difference rho^H_a - rho^H_b for the Fourtakas form, from the
 /// Tait law with pressure rho0 g_depth: with g pointing down, a lower particle is denser.
 /// `g_dot_rab` = g . (r_a - r_b); `rho0_over_b` = rho0 / B.
-#[inline]
+#[inline(always)]
 pub fn hydrostatic_difference(rho0: f64, gamma: f64, rho0_over_b: f64, g_dot_rab: f64) -> f64 {
     // Hydrostatics: p_a - p_b = rho0 g . r_ab; Tait inverted about rho0:
     // rho0 [(1 + e)^(1/gamma) - 1], e = rho0 g . r_ab / B.
