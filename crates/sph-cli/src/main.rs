@@ -1,4 +1,6 @@
-//! `sph`: run or check a case file.
+//! `sph`: run, check or benchmark a case file.
+
+mod bench;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -46,6 +48,28 @@ enum Cmd {
         /// Write a checkpoint every S seconds of wall time; 0 turns them off.
         #[arg(long, value_name = "S", default_value_t = 300.0)]
         checkpoint_seconds: f64,
+    },
+    /// Time the step and its pieces (neighbour search, interaction passes, the
+    /// bare kernel sum) over resolutions and thread counts, to a CSV.
+    Bench {
+        case: PathBuf,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Particle spacings to run, comma-separated (default: the case's).
+        #[arg(long, value_delimiter = ',')]
+        dx: Vec<f64>,
+        /// Thread counts, comma-separated (default: 1 to all cores).
+        #[arg(long, value_delimiter = ',')]
+        threads: Vec<usize>,
+        /// Timed steps per point (the median is reported).
+        #[arg(long, default_value_t = 20)]
+        steps: usize,
+        /// Untimed steps first.
+        #[arg(long, default_value_t = 3)]
+        warmup: usize,
+        /// The CSV to write.
+        #[arg(long, default_value = "bench.csv")]
+        out: PathBuf,
     },
     /// Validate a case and print the resolved scene, without running it.
     Check {
@@ -238,6 +262,23 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.cmd {
         Cmd::Check { case, set } => check(&case, &set),
+        Cmd::Bench {
+            case,
+            set,
+            dx,
+            threads,
+            steps,
+            warmup,
+            out,
+        } => bench::run(&bench::BenchOptions {
+            case: &case,
+            set: &set,
+            dx: &dx,
+            threads: &threads,
+            steps,
+            warmup,
+            out: &out,
+        }),
         Cmd::Run {
             case,
             out,

@@ -1,10 +1,15 @@
 //! Cell-linked list (Hockney & Eastwood 1988; Monaghan & Lattanzio 1985).
 //!
-//! Square cells of side 2h cover the particles' bounding box; particles are
-//! sorted by cell (a counting sort, stable, so the order is the same whatever the
-//! thread count) and each cell is a contiguous slice. The 3 cells of a row of the
-//! 3x3 neighbourhood are consecutive in the linear cell index, so a particle's
-//! neighbours are three contiguous index ranges.
+//! Square cells of side h (half the support 2h) cover the particles' bounding
+//! box; particles are sorted by cell (a counting sort, stable, so the order is
+//! the same whatever the thread count) and each cell is a contiguous slice. The
+//! 5 cells of a row of the 5x5 neighbourhood are consecutive in the linear cell
+//! index, so a particle's neighbours are five contiguous index ranges.
+//!
+//! Why cells of side h rather than 2h: the 5x5 stencil covers (5h)^2 = 25 h^2
+//! against (6h)^2 = 36 h^2 for the 3x3 one, so each particle tests 30 % fewer
+//! candidates against the support (about 49 rather than 71 at h = 1.4 dx, for
+//! 25 neighbours).
 
 use crate::particles::Vec2;
 
@@ -27,6 +32,9 @@ impl Mirror {
     }
 }
 
+/// Cells per support radius: the stencil is (2 SPAN + 1)^2 cells.
+pub const SPAN: usize = 2;
+
 #[derive(Debug, Default, Clone)]
 pub struct CellList {
     pub cell_size: f64,
@@ -44,7 +52,8 @@ impl CellList {
     /// Bin `pos` into cells of side `cell_size`, writing into `order` the
     /// permutation that sorts particles by cell (new i holds old `order[i]`).
     /// The caller applies the permutation; `cell_of` is already in sorted order.
-    pub fn build(&mut self, pos: &[Vec2], cell_size: f64, order: &mut Vec<u32>) {
+    pub fn build(&mut self, pos: &[Vec2], support: f64, order: &mut Vec<u32>) {
+        let cell_size = support / SPAN as f64;
         let n = pos.len();
         let (mut lo, mut hi) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
         for p in pos {
@@ -55,15 +64,16 @@ impl CellList {
             lo = Vec2::zeros();
             hi = Vec2::zeros();
         }
-        // One empty ring of cells around the particles so that the 3x3 stencil of a
-        // border cell never leaves the grid (half a cell more, so that round-off in
-        // (p - origin)/cell_size cannot drop the lowest particle into the ring).
+        // An empty ring of SPAN cells around the particles so that the stencil
+        // of a border cell never leaves the grid (half a cell more, so that
+        // round-off in (p - origin)/cell_size cannot drop the lowest particle
+        // into the ring). A symmetry plane's images lie up to one support (SPAN
+        // cells) beyond the particles, so the ring is 2 SPAN + 1/2 cells wide.
         self.cell_size = cell_size;
-        // A symmetry plane's images lie up to one support (one cell) beyond the
-        // particles, so the ring is two and a half cells wide in all.
-        self.origin = lo - Vec2::repeat(2.5 * cell_size);
-        self.nx = ((hi.x - self.origin.x) / cell_size) as usize + 3;
-        self.ny = ((hi.y - self.origin.y) / cell_size) as usize + 3;
+        let ring = 2 * SPAN;
+        self.origin = lo - Vec2::repeat((ring as f64 + 0.5) * cell_size);
+        self.nx = ((hi.x - self.origin.x) / cell_size) as usize + ring + 1;
+        self.ny = ((hi.y - self.origin.y) / cell_size) as usize + ring + 1;
         let ncell = self.nx * self.ny;
 
         self.counts.clear();
@@ -100,19 +110,19 @@ impl CellList {
         (cy * self.nx + cx) as u32
     }
 
-    /// The three contiguous index ranges holding the 3x3 neighbourhood of the
+    /// The contiguous index ranges (one per row) holding the stencil of the
     /// cell containing `p` (any point inside the grid's interior).
     #[inline]
-    pub fn neighbour_ranges_of_point(&self, p: &Vec2) -> [std::ops::Range<usize>; 3] {
+    pub fn neighbour_ranges_of_point(&self, p: &Vec2) -> [std::ops::Range<usize>; 2 * SPAN + 1] {
         self.neighbour_ranges(self.cell_index(p) as usize)
     }
 
-    /// The three contiguous index ranges holding the 3x3 neighbourhood of cell `c`.
+    /// The contiguous index ranges (one per row) holding the stencil of cell `c`.
     #[inline]
-    pub fn neighbour_ranges(&self, c: usize) -> [std::ops::Range<usize>; 3] {
+    pub fn neighbour_ranges(&self, c: usize) -> [std::ops::Range<usize>; 2 * SPAN + 1] {
         let nx = self.nx;
-        let row = |c0: usize| self.start[c0 - 1] as usize..self.start[c0 + 2] as usize;
-        [row(c - nx), row(c), row(c + nx)]
+        let row = |c0: usize| self.start[c0 - SPAN] as usize..self.start[c0 + SPAN + 1] as usize;
+        std::array::from_fn(|k| row(c + k * nx - SPAN * nx))
     }
 
     /// Visit every neighbour of the point `x` closer than sqrt(s2): each real
@@ -155,10 +165,15 @@ impl CellList {
         }
     }
 
+    pub fn heap_bytes(&self) -> usize {
+        (self.start.capacity() + self.cell_of.capacity() + self.counts.capacity()) * 4
+    }
+
     /// Whether a point lies inside the grid's interior (where the stencil is valid).
     pub fn contains(&self, p: &Vec2) -> bool {
         let q = (p - self.origin) / self.cell_size;
-        q.x >= 1.0 && q.y >= 1.0 && q.x < (self.nx - 1) as f64 && q.y < (self.ny - 1) as f64
+        let s = SPAN as f64;
+        q.x >= s && q.y >= s && q.x < (self.nx - SPAN) as f64 && q.y < (self.ny - SPAN) as f64
     }
 }
 

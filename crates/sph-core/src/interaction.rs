@@ -56,7 +56,7 @@ fn seen(v: &Vec2, mirrored: bool, m: Option<&Mirror>) -> Vec2 {
 /// hydrostatic difference cost the dam break 8 % of its throughput.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn viscous(
+fn viscous<const TWO_PHASE: bool>(
     prm: &Params,
     ka: Kind,
     kb: Kind,
@@ -69,7 +69,7 @@ fn viscous(
 ) -> Vec2 {
     let mut acc = Vec2::zeros();
     let eta2 = prm.eta2;
-    if prm.air.is_none() {
+    if !TWO_PHASE {
         if prm.nu > 0.0 {
             acc += viscosity::laminar(m_b, prm.nu, rho_a, rho_b, r_ab, vv, grad, eta2);
         }
@@ -95,11 +95,27 @@ fn viscous(
 /// The momentum pass: pressure gradient, viscosity, gravity and the XSPH
 /// correction, at the mid-step state (x^{n+1/2}, rho^{n+1/2}, v^n).
 pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph_out: &mut [Vec2]) {
+    // Compiled twice, so that a single-phase run carries none of the
+    // two-phase tests in its inner loop (they cost it 5 % of its throughput).
+    if prm.air.is_some() {
+        forces_of::<true>(prm, cells, f, acc, xsph_out)
+    } else {
+        forces_of::<false>(prm, cells, f, acc, xsph_out)
+    }
+}
+
+fn forces_of<const TWO_PHASE: bool>(
+    prm: &Params,
+    cells: &CellList,
+    f: &Fields,
+    acc: &mut [Vec2],
+    xsph_out: &mut [Vec2],
+) {
     let s2 = prm.kernel.support().powi(2);
     let g = prm.gravity;
     let use_xsph = prm.xsph_eps > 0.0;
     let mirror = prm.mirror.as_ref();
-    let riemann = prm.air.is_some_and(|a| a.riemann);
+    let riemann = TWO_PHASE && prm.air.is_some_and(|a| a.riemann);
 
     acc.par_iter_mut()
         .zip(xsph_out.par_iter_mut())
@@ -123,7 +139,7 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
                 let (m_b, rho_b, kb) = (f.mass[b], f.rho[b], f.kind[b]);
                 let fluid_b = kb.is_fluid();
 
-                let p_b = if ka == Kind::Air && !fluid_b {
+                let p_b = if TWO_PHASE && ka == Kind::Air && !fluid_b {
                     f.p_air[b]
                 } else {
                     f.p[b]
@@ -138,13 +154,13 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
                 // Viscosity: fluid pairs, and walls only when no-slip (ghost velocity).
                 if fluid_b {
                     let vv = va - seen(&f.vel[b], m, mirror);
-                    acc += viscous(prm, ka, kb, m_b, rho_a, rho_b, &r_ab, &vv, &grad);
+                    acc += viscous::<TWO_PHASE>(prm, ka, kb, m_b, rho_a, rho_b, &r_ab, &vv, &grad);
                     if use_xsph && kb == ka {
                         xs -= xsph::xsph(m_b, rho_a, rho_b, &vv, w);
                     }
                 } else if !prm.slips(kb, &f.pos[b]) {
                     let vv = va - seen(&f.ghost[b], m, mirror);
-                    acc += viscous(prm, ka, ka, m_b, rho_a, rho_b, &r_ab, &vv, &grad);
+                    acc += viscous::<TWO_PHASE>(prm, ka, ka, m_b, rho_a, rho_b, &r_ab, &vv, &grad);
                 }
             });
             *acc_a = acc + g;
@@ -183,13 +199,26 @@ pub fn density_rate(
     grad_rho: &[Vec2],
     drho: &mut [f64],
 ) {
+    if prm.air.is_some() {
+        density_rate_of::<true>(prm, cells, f, grad_rho, drho)
+    } else {
+        density_rate_of::<false>(prm, cells, f, grad_rho, drho)
+    }
+}
+
+fn density_rate_of<const TWO_PHASE: bool>(
+    prm: &Params,
+    cells: &CellList,
+    f: &Fields,
+    grad_rho: &[Vec2],
+    drho: &mut [f64],
+) {
     let s2 = prm.kernel.support().powi(2);
     let eta2 = prm.eta2;
     let g = prm.gravity;
     let water = Diffusivity::of(prm, &prm.eos);
     let air = prm.air.map(|a| Diffusivity::of(prm, &a.eos));
-    let two_phase = air.is_some();
-    let riemann = prm.air.is_some_and(|a| a.riemann);
+    let riemann = TWO_PHASE && prm.air.is_some_and(|a| a.riemann);
     let dbc = prm.wall_model == WallModel::Dbc;
     let mirror = prm.mirror.as_ref();
 
@@ -200,8 +229,8 @@ pub fn density_rate(
             *drho_a = 0.0;
             return;
         }
-        let d = match (ka, air) {
-            (Kind::Air, Some(d)) => d,
+        let d = match (TWO_PHASE, ka, air) {
+            (true, Kind::Air, Some(d)) => d,
             _ => water,
         };
         let (pa, va, rho_a) = (f.pos[a], f.vel[a], f.rho[a]);
@@ -218,7 +247,7 @@ pub fn density_rate(
             dr += if riemann && fluid_a && fluid_b && kb != ka {
                 let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
                 continuity::continuity_interface(rho_a, m_b, rho_b, z_a, z_b, &v_ab, &grad)
-            } else if two_phase {
+            } else if TWO_PHASE {
                 continuity::continuity_volume(rho_a, m_b, rho_b, &v_ab, &grad)
             } else {
                 continuity::continuity(m_b, &v_ab, &grad)
@@ -373,7 +402,11 @@ pub fn body_force(prm: &Params, cells: &CellList, f: &Fields, centre: Vec2) -> (
                 let mut a = pressure::pressure(m_w, f.p[b], p_w, rho_f, rho_w, &grad);
                 if !prm.slips(Kind::Body, &f.pos[w]) {
                     let vv = seen(&f.vel[b], m, mirror) - f.ghost[w];
-                    a += viscous(prm, kf, kf, m_w, rho_f, rho_w, &r_fw, &vv, &grad);
+                    a += if prm.air.is_some() {
+                        viscous::<true>(prm, kf, kf, m_w, rho_f, rho_w, &r_fw, &vv, &grad)
+                    } else {
+                        viscous::<false>(prm, kf, kf, m_w, rho_f, rho_w, &r_fw, &vv, &grad)
+                    };
                 }
                 fw -= a * f.mass[b];
             });

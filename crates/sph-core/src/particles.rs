@@ -70,6 +70,19 @@ impl Particles {
         self.xsph.push(Vec2::zeros());
     }
 
+    /// Drop the spare capacity left by building the scene one push at a time.
+    pub fn shrink_to_fit(&mut self) {
+        self.pos.shrink_to_fit();
+        self.vel.shrink_to_fit();
+        self.rho.shrink_to_fit();
+        self.mass.shrink_to_fit();
+        self.kind.shrink_to_fit();
+        self.id.shrink_to_fit();
+        self.acc.shrink_to_fit();
+        self.drho.shrink_to_fit();
+        self.xsph.shrink_to_fit();
+    }
+
     pub fn count(&self, kind: Kind) -> usize {
         self.kind.iter().filter(|&&k| k == kind).count()
     }
@@ -102,4 +115,13 @@ pub struct Scratch {
     s0: Vec<f64>,
     u0: Vec<u32>,
     k0: Vec<Kind>,
+}
+
+impl Scratch {
+    pub fn heap_bytes(&self) -> usize {
+        self.v0.capacity() * std::mem::size_of::<Vec2>()
+            + self.s0.capacity() * 8
+            + self.u0.capacity() * 4
+            + self.k0.capacity()
+    }
 }

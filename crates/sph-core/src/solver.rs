@@ -71,7 +71,12 @@ impl Simulation {
         Ok(Self::from_particles(params, particles, body))
     }
 
-    pub fn from_particles(params: Params, particles: Particles, body: Option<RigidBody>) -> Self {
+    pub fn from_particles(
+        params: Params,
+        mut particles: Particles,
+        body: Option<RigidBody>,
+    ) -> Self {
+        particles.shrink_to_fit();
         let n = particles.len();
         let mut sim = Simulation {
             params,
@@ -103,10 +108,24 @@ impl Simulation {
     /// Sort by cell, then compute the pressure, the wall states and the
     /// momentum pass at the current state.
     fn momentum_pass(&mut self) {
-        let prm = &self.params;
-        self.cells
-            .build(&self.particles.pos, prm.kernel.support(), &mut self.order);
+        self.sort_by_cell();
+        self.momentum_terms();
+    }
+
+    /// The neighbour search: bin the particles into cells and reorder every
+    /// array by cell.
+    fn sort_by_cell(&mut self) {
+        self.cells.build(
+            &self.particles.pos,
+            self.params.kernel.support(),
+            &mut self.order,
+        );
         self.particles.permute(&self.order, &mut self.scratch);
+    }
+
+    /// Pressure, wall states and the momentum pass on the current cell list.
+    fn momentum_terms(&mut self) {
+        let prm = &self.params;
         let pt = &mut self.particles;
         let rho0 = prm.eos.rho0;
         let dbc = prm.wall_model == WallModel::Dbc;
@@ -442,6 +461,76 @@ impl Simulation {
     /// The cell list of the last evaluation (for probes and post-processing).
     pub fn cells(&self) -> &CellList {
         &self.cells
+    }
+}
+
+/// The pieces of a step, timed one by one by the benchmarks (benches/ and
+/// `sph bench`). They evaluate at the current state and do not advance it.
+impl Simulation {
+    /// The neighbour search alone: cell binning and the reorder by cell.
+    pub fn bench_neighbour_search(&mut self) {
+        self.sort_by_cell();
+    }
+
+    /// The cell binning alone (its serial part: the counting sort's scatter).
+    pub fn bench_cell_build(&mut self) {
+        self.cells.build(
+            &self.particles.pos,
+            self.params.kernel.support(),
+            &mut self.order,
+        );
+    }
+
+    /// The interaction passes of a step (pressure, walls, momentum, density)
+    /// on the current cell list.
+    pub fn bench_interactions(&mut self) {
+        self.momentum_terms();
+        self.density_pass();
+    }
+
+    /// The floor of any pass over neighbours: the same gather loop over the
+    /// same cell list that only sums kernel values, sum_b W_ab, into `out`.
+    pub fn bare_kernel_sum(&self, out: &mut Vec<f64>) {
+        let pos = &self.particles.pos;
+        let kernel = self.params.kernel;
+        let s2 = kernel.support().powi(2);
+        let mirror = self.params.mirror.as_ref();
+        out.resize(pos.len(), 0.0);
+        out.par_iter_mut().enumerate().for_each(|(a, sum)| {
+            let mut s = 0.0;
+            self.cells
+                .for_each_neighbour(pos, &pos[a], s2, mirror, |_, _, r2, _| {
+                    s += kernel.w(r2.sqrt());
+                });
+            *sum = s;
+        });
+    }
+
+    /// Heap bytes held by the solver's arrays (particles, scratch, cell list,
+    /// wall states): the memory a run needs per particle, without output.
+    pub fn heap_bytes(&self) -> usize {
+        fn b<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        let p = &self.particles;
+        b(&p.pos)
+            + b(&p.vel)
+            + b(&p.rho)
+            + b(&p.mass)
+            + b(&p.kind)
+            + b(&p.id)
+            + b(&p.acc)
+            + b(&p.drho)
+            + b(&p.xsph)
+            + self.scratch.heap_bytes()
+            + self.cells.heap_bytes()
+            + b(&self.pressure)
+            + b(&self.order)
+            + b(&self.wall)
+            + b(&self.ghost)
+            + b(&self.p_air)
+            + b(&self.normal)
+            + b(&self.grad_rho)
     }
 }
 

@@ -27,7 +27,7 @@ pub fn molteni(
     eta2: f64,
 ) -> f64 {
     let r2 = r_ab.norm_squared();
-    2.0 * delta_h_c0 * (rho_a - rho_b - drho_h) * r_ab.dot(grad) / (r2 + eta2) * (m_b / rho_b)
+    2.0 * delta_h_c0 * (rho_a - rho_b - drho_h) * r_ab.dot(grad) * m_b / ((r2 + eta2) * rho_b)
 }
 
 /// Hydrostatic density difference rho^H_a - rho^H_b for the Fourtakas form, from the

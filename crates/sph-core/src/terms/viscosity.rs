@@ -18,8 +18,9 @@ pub fn laminar(
     grad: &Vec2,
     eta2: f64,
 ) -> Vec2 {
+    // One division per pair rather than a chain of two (2 % of the dam break step).
     let r2 = r_ab.norm_squared();
-    v_ab * (m_b * 4.0 * nu / (rho_a + rho_b) * r_ab.dot(grad) / (r2 + eta2))
+    v_ab * (m_b * 4.0 * nu * r_ab.dot(grad) / ((rho_a + rho_b) * (r2 + eta2)))
 }
 
 /// Monaghan (1992) artificial viscosity, active for approaching pairs only:
@@ -39,12 +40,12 @@ pub fn artificial(
     grad: &Vec2,
     eta2: f64,
 ) -> Vec2 {
-    let vr = v_ab.dot(r_ab);
-    if vr >= 0.0 {
-        return Vec2::zeros();
-    }
-    let mu = h * vr / (r_ab.norm_squared() + eta2);
-    let pi = -alpha * c0 * mu / (0.5 * (rho_a + rho_b));
+    // Only approaching pairs (v_ab . r_ab < 0) are damped. Clamped rather than
+    // branched on: half the pairs approach, in no pattern a branch predictor
+    // can learn, and the mispredicted branch cost the dam break 12 % of its step.
+    let vr = v_ab.dot(r_ab).min(0.0);
+    // pi_ab = -alpha c0 mu_ab / rho_avg, mu_ab = h v.r / (r^2 + eta^2), in one division.
+    let pi = -alpha * c0 * h * vr / ((r_ab.norm_squared() + eta2) * (0.5 * (rho_a + rho_b)));
     grad * (-m_b * pi)
 }
 
@@ -67,7 +68,7 @@ pub fn laminar_mu(
     eta2: f64,
 ) -> Vec2 {
     let r2 = r_ab.norm_squared();
-    v_ab * (m_b * 2.0 * mu_ab / (rho_a * rho_b) * r_ab.dot(grad) / (r2 + eta2))
+    v_ab * (m_b * 2.0 * mu_ab * r_ab.dot(grad) / ((rho_a * rho_b) * (r2 + eta2)))
 }
 
 /// The harmonic mean 2 mu_a mu_b / (mu_a + mu_b) (0 when both vanish).

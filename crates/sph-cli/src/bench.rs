@@ -1,0 +1,170 @@
+//! `sph bench`: time a case's step and its pieces over particle counts and
+//! thread counts, and write one CSV row per (resolution, threads).
+//!
+//! Each piece is timed on its own, repeatedly, at the same state: the whole
+//! step (which advances the state), the neighbour search (cell binning and the
+//! reorder), the cell binning alone (the search's serial part), the
+//! interaction passes, and the bare kernel sum (the floor of any pass over
+//! neighbours). Medians are reported, since the machines are shared.
+
+use anyhow::{bail, Context, Result};
+use sph_core::{Kind, Simulation};
+use std::io::Write;
+use std::path::Path;
+use std::time::Instant;
+
+pub struct BenchOptions<'a> {
+    pub case: &'a Path,
+    pub set: &'a [String],
+    pub dx: &'a [f64],
+    pub threads: &'a [usize],
+    pub steps: usize,
+    pub warmup: usize,
+    pub out: &'a Path,
+}
+
+pub const HEADER: &str = "case,dx,particles,fluid,threads,steps,step_ns,search_ns,cell_build_ns,\
+interactions_ns,bare_ns,step_over_bare,serial_fraction,particle_steps_per_s,per_core,\
+heap_bytes_per_particle,peak_rss_mb,build_s";
+
+/// Median of the wall time of `n` calls of `f`, in seconds.
+fn median_time(n: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
+    let mut t = Vec::with_capacity(n);
+    for _ in 0..n {
+        let t0 = Instant::now();
+        f()?;
+        t.push(t0.elapsed().as_secs_f64());
+    }
+    t.sort_by(f64::total_cmp);
+    Ok(t[t.len() / 2])
+}
+
+/// Peak resident memory of this process so far (VmHWM, Linux), in MB.
+pub fn peak_rss_mb() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb / 1024.0)
+}
+
+pub fn run(o: &BenchOptions) -> Result<()> {
+    if o.steps == 0 {
+        bail!("--steps: must be at least 1");
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads: Vec<usize> = if o.threads.is_empty() {
+        (1..=cores).collect()
+    } else {
+        o.threads.to_vec()
+    };
+    if let Some(t) = threads.iter().find(|&&t| t == 0) {
+        bail!("--threads: must be at least 1, got {t}");
+    }
+    let base = sph_io::load_case(o.case, o.set)?;
+    let dxs: Vec<f64> = if o.dx.is_empty() {
+        vec![base.resolution.dx]
+    } else {
+        o.dx.to_vec()
+    };
+    if let Some(dx) = dxs.iter().find(|d| !(d.is_finite() && **d > 0.0)) {
+        bail!("--dx: must be positive, got {dx}");
+    }
+    if let Some(dir) = o.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let mut csv =
+        std::fs::File::create(o.out).with_context(|| format!("writing {}", o.out.display()))?;
+    writeln!(csv, "{HEADER}")?;
+    eprintln!(
+        "{:>10} {:>7} {:>10} {:>10} {:>10} {:>10} {:>10} {:>8} {:>12} {:>8}",
+        "particles",
+        "threads",
+        "step ns",
+        "search ns",
+        "inter. ns",
+        "bare ns",
+        "step/bare",
+        "serial",
+        "p-steps/s",
+        "B/part."
+    );
+    for &dx in &dxs {
+        let mut case = base.clone();
+        case.resolution.dx = dx;
+        for &t in &threads {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
+            let row = pool.install(|| measure(&case, dx, t, o))?;
+            writeln!(csv, "{row}")?;
+            csv.flush()?;
+        }
+    }
+    eprintln!("-> {}", o.out.display());
+    Ok(())
+}
+
+fn measure(case: &sph_core::Case, dx: f64, threads: usize, o: &BenchOptions) -> Result<String> {
+    let t0 = Instant::now();
+    let mut sim = Simulation::new(case)?;
+    let build_s = t0.elapsed().as_secs_f64();
+    let n = sim.particles.len();
+    let fluid = sim.particles.count(Kind::Fluid) + sim.particles.count(Kind::Air);
+    for _ in 0..o.warmup {
+        sim.step()?;
+    }
+    let step = median_time(o.steps, || Ok(sim.step()?))?;
+    // The pieces repeat at the state the steps left (they do not advance it).
+    let reps = o.steps.clamp(3, 20);
+    let search = median_time(reps, || {
+        sim.bench_neighbour_search();
+        Ok(())
+    })?;
+    let cell_build = median_time(reps, || {
+        sim.bench_cell_build();
+        Ok(())
+    })?;
+    let inter = median_time(reps, || {
+        sim.bench_interactions();
+        Ok(())
+    })?;
+    let mut sums = Vec::new();
+    let bare = median_time(reps, || {
+        sim.bare_kernel_sum(&mut sums);
+        Ok(())
+    })?;
+    let ns = |s: f64| s * 1e9 / n as f64;
+    let rate = n as f64 / step;
+    let heap = sim.heap_bytes() as f64 / n as f64;
+    // The cell binning is the step's one serial phase (counting sort).
+    let serial = cell_build / step;
+    let rss = peak_rss_mb().unwrap_or(f64::NAN);
+    eprintln!(
+        "{:>10} {:>7} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>10.2} {:>8.3} {:>12.3e} {:>8.0}",
+        n,
+        threads,
+        ns(step),
+        ns(search),
+        ns(inter),
+        ns(bare),
+        step / bare,
+        serial,
+        rate,
+        heap
+    );
+    Ok(format!(
+        "{},{dx},{n},{fluid},{threads},{},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3},{:.4},{:.4e},{:.4e},{:.1},{:.1},{:.2}",
+        case.scene.name,
+        o.steps,
+        ns(step),
+        ns(search),
+        ns(cell_build),
+        ns(inter),
+        ns(bare),
+        step / bare,
+        serial,
+        rate,
+        rate / threads as f64,
+        heap,
+        rss,
+        build_s
+    ))
+}
