@@ -126,15 +126,19 @@ def chart_scaling(rows, path):
 
 def table(rows):
     one = {(r["case"], r["particles"]): r["step_ns"] for r in rows if r["threads"] == 1}
-    print("| scene | particles | threads | ns/particle-step | speedup | efficiency | "
-          "step / bare | search ns | serial (cell build) | bytes/particle |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    # Karp-Flatt: the serial fraction e = (1/S - 1/p) / (1 - 1/p) that explains
+    # the measured speedup S on p threads (it also counts memory-bandwidth limits).
+    print("| scene | particles | threads | ns/particle-step | particle-steps/s per core | speedup | efficiency | "
+          "Karp-Flatt serial fraction | step / bare | search ns | bytes/particle |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in sorted(rows, key=lambda r: (r["case"], r["particles"], r["threads"])):
         base = one.get((r["case"], r["particles"]))
         s = base / r["step_ns"] if base else float("nan")
-        print(f"| {r['case']} | {r['particles']:.0f} | {r['threads']:.0f} | {r['step_ns']:.0f} | {s:.2f} | "
-              f"{s / r['threads']:.2f} | {r['step_over_bare']:.2f} | {r['search_ns']:.1f} | "
-              f"{r['serial_fraction']:.3f} | {r['heap_bytes_per_particle']:.0f} |")
+        p = r["threads"]
+        kf = f"{(1 / s - 1 / p) / (1 - 1 / p):.3f}" if p > 1 else "-"
+        print(f"| {r['case']} | {r['particles']:.0f} | {p:.0f} | {r['step_ns']:.0f} | {r['per_core']:.3g} | "
+              f"{s:.2f} | {s / p:.2f} | {kf} | {r['step_over_bare']:.2f} | {r['search_ns']:.1f} | "
+              f"{r['heap_bytes_per_particle']:.0f} |")
 
 
 if __name__ == "__main__":

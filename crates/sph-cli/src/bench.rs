@@ -3,7 +3,7 @@
 //!
 //! Each piece is timed on its own, repeatedly, at the same state: the whole
 //! step (which advances the state), the neighbour search (cell binning and the
-//! reorder), the cell binning alone (the search's serial part), the
+//! reorder), the cell binning alone (once the step's one serial phase), the
 //! interaction passes, and the bare kernel sum (the floor of any pass over
 //! neighbours). Medians are reported, since the machines are shared.
 
@@ -24,7 +24,7 @@ pub struct BenchOptions<'a> {
 }
 
 pub const HEADER: &str = "case,dx,particles,fluid,threads,steps,step_ns,search_ns,cell_build_ns,\
-interactions_ns,bare_ns,step_over_bare,serial_fraction,particle_steps_per_s,per_core,\
+interactions_ns,bare_ns,step_over_bare,cell_build_fraction,particle_steps_per_s,per_core,\
 heap_bytes_per_particle,peak_rss_mb,build_s";
 
 /// Median of the wall time of `n` calls of `f`, in seconds.
@@ -84,7 +84,7 @@ pub fn run(o: &BenchOptions) -> Result<()> {
         "inter. ns",
         "bare ns",
         "step/bare",
-        "serial",
+        "binning",
         "p-steps/s",
         "B/part."
     );
@@ -134,8 +134,7 @@ fn measure(case: &sph_core::Case, dx: f64, threads: usize, o: &BenchOptions) -> 
     let ns = |s: f64| s * 1e9 / n as f64;
     let rate = n as f64 / step;
     let heap = sim.heap_bytes() as f64 / n as f64;
-    // The cell binning is the step's one serial phase (counting sort).
-    let serial = cell_build / step;
+    let binning = cell_build / step;
     let rss = peak_rss_mb().unwrap_or(f64::NAN);
     eprintln!(
         "{:>10} {:>7} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>10.2} {:>8.3} {:>12.3e} {:>8.0}",
@@ -146,7 +145,7 @@ fn measure(case: &sph_core::Case, dx: f64, threads: usize, o: &BenchOptions) -> 
         ns(inter),
         ns(bare),
         step / bare,
-        serial,
+        binning,
         rate,
         heap
     );
@@ -160,7 +159,7 @@ fn measure(case: &sph_core::Case, dx: f64, threads: usize, o: &BenchOptions) -> 
         ns(inter),
         ns(bare),
         step / bare,
-        serial,
+        binning,
         rate,
         rate / threads as f64,
         heap,

@@ -12,6 +12,7 @@
 //! 25 neighbours).
 
 use crate::particles::Vec2;
+use rayon::prelude::*;
 
 /// A symmetry plane x = x0: the model holds the side x >= x0 and each particle
 /// has a mirror image at (2 x0 - x, y) moving with (-vx, vy).
@@ -45,25 +46,33 @@ pub struct CellList {
     pub start: Vec<u32>,
     /// Cell of each particle, in sorted order.
     pub cell_of: Vec<u32>,
-    counts: Vec<u32>,
+    /// (cell << 32 | particle) sort keys, kept to reuse their buffer.
+    keys: Vec<u64>,
 }
 
 impl CellList {
-    /// Bin `pos` into cells of side `cell_size`, writing into `order` the
+    /// Bin `pos` into cells of side support / SPAN, writing into `order` the
     /// permutation that sorts particles by cell (new i holds old `order[i]`).
     /// The caller applies the permutation; `cell_of` is already in sorted order.
+    ///
+    /// Every phase runs in parallel: the bounding box (a min/max reduction), the
+    /// cell of each particle, a sort of (cell, index) keys (unique keys, so
+    /// the order is the stable one whatever the thread count; the particles
+    /// come nearly sorted from the last step, which the sort exploits), and the
+    /// cell starts, each chunk of cells finding its first particle by
+    /// bisection. A serial counting sort here took 5 % of a one-thread step
+    /// at 1e6 particles, and 8 % on two threads.
     pub fn build(&mut self, pos: &[Vec2], support: f64, order: &mut Vec<u32>) {
         let cell_size = support / SPAN as f64;
         let n = pos.len();
-        let (mut lo, mut hi) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
-        for p in pos {
-            lo = lo.inf(p);
-            hi = hi.sup(p);
-        }
-        if n == 0 {
-            lo = Vec2::zeros();
-            hi = Vec2::zeros();
-        }
+        let inf = Vec2::repeat(f64::INFINITY);
+        let (lo, hi) = if n == 0 {
+            (Vec2::zeros(), Vec2::zeros())
+        } else {
+            pos.par_iter()
+                .fold(|| (inf, -inf), |(lo, hi), p| (lo.inf(p), hi.sup(p)))
+                .reduce(|| (inf, -inf), |a, b| (a.0.inf(&b.0), a.1.sup(&b.1)))
+        };
         // An empty ring of SPAN cells around the particles so that the stencil
         // of a border cell never leaves the grid (half a cell more, so that
         // round-off in (p - origin)/cell_size cannot drop the lowest particle
@@ -75,32 +84,45 @@ impl CellList {
         self.nx = ((hi.x - self.origin.x) / cell_size) as usize + ring + 1;
         self.ny = ((hi.y - self.origin.y) / cell_size) as usize + ring + 1;
         let ncell = self.nx * self.ny;
+        assert!(
+            ncell < u32::MAX as usize && n < u32::MAX as usize,
+            "{ncell} cells for {n} particles: beyond the 32-bit cell index"
+        );
 
-        self.counts.clear();
-        self.counts.resize(ncell + 1, 0);
-        let mut cells = std::mem::take(&mut self.cell_of);
-        cells.clear();
-        cells.extend(pos.iter().map(|p| self.cell_index(p)));
-        for &c in &cells {
-            self.counts[c as usize + 1] += 1;
-        }
-        // Exclusive prefix sum: start of each cell.
-        for c in 0..ncell {
-            self.counts[c + 1] += self.counts[c];
-        }
-        self.start.clear();
-        self.start.extend_from_slice(&self.counts);
+        let mut keys = std::mem::take(&mut self.keys);
+        let grid = &*self;
+        keys.clear();
+        keys.par_extend(
+            pos.par_iter()
+                .enumerate()
+                .map(|(i, p)| (u64::from(grid.cell_index(p)) << 32) | i as u64),
+        );
+        keys.par_sort_unstable();
         order.clear();
-        order.resize(n, 0);
-        for (i, &c) in cells.iter().enumerate() {
-            let slot = &mut self.counts[c as usize];
-            order[*slot as usize] = i as u32;
-            *slot += 1;
-        }
-        // cell_of in sorted order.
+        order.par_extend(keys.par_iter().map(|&k| k as u32));
         self.cell_of.clear();
         self.cell_of
-            .extend(order.iter().map(|&o| cells[o as usize]));
+            .par_extend(keys.par_iter().map(|&k| (k >> 32) as u32));
+        self.keys = keys;
+
+        // start[c] = the number of particles in cells below c.
+        const CELLS: usize = 4096;
+        let cell_of = &self.cell_of;
+        self.start.clear();
+        self.start.resize(ncell + 1, 0);
+        self.start
+            .par_chunks_mut(CELLS)
+            .enumerate()
+            .for_each(|(j, chunk)| {
+                let c0 = j * CELLS;
+                let mut i = cell_of.partition_point(|&c| (c as usize) < c0);
+                for (k, s) in chunk.iter_mut().enumerate() {
+                    while i < n && (cell_of[i] as usize) < c0 + k {
+                        i += 1;
+                    }
+                    *s = i as u32;
+                }
+            });
     }
 
     #[inline]
@@ -166,7 +188,7 @@ impl CellList {
     }
 
     pub fn heap_bytes(&self) -> usize {
-        (self.start.capacity() + self.cell_of.capacity() + self.counts.capacity()) * 4
+        (self.start.capacity() + self.cell_of.capacity()) * 4 + self.keys.capacity() * 8
     }
 
     /// Whether a point lies inside the grid's interior (where the stencil is valid).
