@@ -40,18 +40,23 @@ def main():
     ap.add_argument("--max", type=float, default=4e6, help="largest particle count (default 4e6)")
     ap.add_argument("--steps", type=int, default=10, help="timed repetitions per point (default 10)")
     ap.add_argument("--figures", default=None, help="where the PNGs go (default: out)")
+    ap.add_argument("--plot-only", action="store_true", help="chart the CSVs already in out")
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     figs = Path(a.figures) if a.figures else out
     figs.mkdir(parents=True, exist_ok=True)
-    sph = sph_binary()
+    sph = None if a.plot_only else sph_binary()
     cores = os.cpu_count() or 1
     rows = []
     for scene, area in SCENES.items():
         counts = [n for n in (1e4, 1e5, 1e6, 4e6) if n <= a.max]
         dxs = ",".join(f"{(area / n) ** 0.5:.6g}" for n in counts)
         path = out / f"{scene}.csv"
+        if a.plot_only:
+            with open(path) as f:
+                rows += list(csv.DictReader(f))
+            continue
         subprocess.run(
             [str(sph), "bench", str(ROOT / "cases" / f"{scene}.toml"), "--dx", dxs,
              "--threads", ",".join(str(t) for t in range(1, cores + 1)),
@@ -72,24 +77,25 @@ def main():
 def chart_cost(rows, path):
     fig, axes = plt.subplots(1, len(SCENES), figsize=(11, 4.2), sharey=True)
     for ax, scene in zip(axes, SCENES):
-        for key, label, style in [
-            ("step_ns", "whole step", "o-"),
-            ("interactions_ns", "interaction passes", "s--"),
-            ("bare_ns", "bare kernel sum", "^:"),
-            ("search_ns", "neighbour search", "v-."),
+        for key, label, marker, colour in [
+            ("step_ns", "whole step", "o", "C0"),
+            ("interactions_ns", "interaction passes", "s", "C2"),
+            ("bare_ns", "bare kernel sum", "^", "C4"),
+            ("search_ns", "neighbour search", "v", "C3"),
         ]:
             for t in sorted({r["threads"] for r in rows}):
                 pts = sorted((r["particles"], r[key]) for r in rows if r["case"] == scene and r["threads"] == t)
                 if pts:
-                    ax.plot(*zip(*pts), style, label=f"{label}, {t:.0f} thread(s)",
-                            alpha=1.0 if t == 1 else 0.5)
+                    ax.plot(*zip(*pts), marker=marker, color=colour, ls="-" if t == 1 else "--",
+                            label=f"{label}, {t:.0f} thread{'s' if t > 1 else ''}",
+                            alpha=1.0 if t == 1 else 0.6)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_title(scene.replace("_", " "))
         ax.set_xlabel("particles")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel("wall time per particle-step (ns)")
-    axes[-1].legend(fontsize=7, loc="center right")
+    axes[0].legend(fontsize=7, ncol=2, loc="lower right")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     print(f"-> {path}")

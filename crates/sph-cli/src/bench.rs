@@ -5,7 +5,10 @@
 //! step (which advances the state), the neighbour search (cell binning and the
 //! reorder), the cell binning alone (once the step's one serial phase), the
 //! interaction passes, and the bare kernel sum (the floor of any pass over
-//! neighbours). Medians are reported, since the machines are shared.
+//! neighbours). Medians are reported, since the machines are shared. Memory:
+//! the solver's heap bytes per particle, and the process's resident memory
+//! now and at its peak (the peak includes the scene build's transients, and
+//! every earlier point of the same run).
 
 use anyhow::{bail, Context, Result};
 use sph_core::{Kind, Simulation};
@@ -25,7 +28,7 @@ pub struct BenchOptions<'a> {
 
 pub const HEADER: &str = "case,dx,particles,fluid,threads,steps,step_ns,search_ns,cell_build_ns,\
 interactions_ns,bare_ns,step_over_bare,cell_build_fraction,particle_steps_per_s,per_core,\
-heap_bytes_per_particle,peak_rss_mb,build_s";
+heap_bytes_per_particle,rss_mib,peak_rss_mib,build_s";
 
 /// Median of the wall time of `n` calls of `f`, in seconds.
 fn median_time(n: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
@@ -39,10 +42,11 @@ fn median_time(n: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
     Ok(t[t.len() / 2])
 }
 
-/// Peak resident memory of this process so far (VmHWM, Linux), in MB.
-pub fn peak_rss_mb() -> Option<f64> {
+/// A memory figure of this process from /proc/self/status (Linux), in MiB:
+/// "VmHWM" the peak resident memory so far, "VmRSS" the current one.
+pub fn status_mib(key: &str) -> Option<f64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let line = s.lines().find(|l| l.starts_with(key))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb / 1024.0)
 }
@@ -135,7 +139,8 @@ fn measure(case: &sph_core::Case, dx: f64, threads: usize, o: &BenchOptions) -> 
     let rate = n as f64 / step;
     let heap = sim.heap_bytes() as f64 / n as f64;
     let binning = cell_build / step;
-    let rss = peak_rss_mb().unwrap_or(f64::NAN);
+    let peak = status_mib("VmHWM:").unwrap_or(f64::NAN);
+    let rss = status_mib("VmRSS:").unwrap_or(f64::NAN);
     eprintln!(
         "{:>10} {:>7} {:>10.1} {:>10.1} {:>10.1} {:>10.1} {:>10.2} {:>8.3} {:>12.3e} {:>8.0}",
         n,
@@ -150,7 +155,7 @@ fn measure(case: &sph_core::Case, dx: f64, threads: usize, o: &BenchOptions) -> 
         heap
     );
     Ok(format!(
-        "{},{dx},{n},{fluid},{threads},{},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3},{:.4},{:.4e},{:.4e},{:.1},{:.1},{:.2}",
+        "{},{dx},{n},{fluid},{threads},{},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3},{:.4},{:.4e},{:.4e},{:.1},{:.1},{:.1},{:.2}",
         case.scene.name,
         o.steps,
         ns(step),
@@ -164,6 +169,7 @@ fn measure(case: &sph_core::Case, dx: f64, threads: usize, o: &BenchOptions) -> 
         rate / threads as f64,
         heap,
         rss,
+        peak,
         build_s
     ))
 }

@@ -1,8 +1,9 @@
 //! Cell-linked list (Hockney & Eastwood 1988; Monaghan & Lattanzio 1985).
 //!
 //! Square cells of side h (half the support 2h) cover the particles' bounding
-//! box; particles are sorted by cell (a counting sort, stable, so the order is
-//! the same whatever the thread count) and each cell is a contiguous slice. The
+//! box; particles are sorted by cell (a sort of unique (cell, index) keys, so
+//! the order is the same whatever the thread count) and each cell is a
+//! contiguous slice. The
 //! 5 cells of a row of the 5x5 neighbourhood are consecutive in the linear cell
 //! index, so a particle's neighbours are five contiguous index ranges.
 //!

@@ -31,6 +31,8 @@ pub struct Fields<'a> {
     pub pos: &'a [Vec2],
     pub vel: &'a [Vec2],
     pub rho: &'a [f64],
+    /// 1 / rho, so that the pressure term needs no division per pair.
+    pub inv_rho: &'a [f64],
     pub p: &'a [f64],
     /// The pressure a wall particle shows the air (two-phase; else `p`).
     pub p_air: &'a [f64],
@@ -69,14 +71,15 @@ fn viscous<const TWO_PHASE: bool>(
 ) -> Vec2 {
     let mut acc = Vec2::zeros();
     let eta2 = prm.eta2;
+    // One division serves both terms (their denominators are the same).
+    let inv_den = 1.0 / ((rho_a + rho_b) * (r_ab.norm_squared() + eta2));
     if !TWO_PHASE {
         if prm.nu > 0.0 {
-            acc += viscosity::laminar(m_b, prm.nu, rho_a, rho_b, r_ab, vv, grad, eta2);
+            acc += viscosity::laminar(m_b, prm.nu, r_ab, vv, grad, inv_den);
         }
         if prm.alpha > 0.0 {
-            acc += viscosity::artificial(
-                m_b, prm.alpha, prm.eos.c0, prm.h, rho_a, rho_b, r_ab, vv, grad, eta2,
-            );
+            acc +=
+                viscosity::artificial(m_b, prm.alpha, prm.eos.c0, prm.h, r_ab, vv, grad, inv_den);
         }
     } else {
         let mu = viscosity::harmonic(prm.mu(ka), prm.mu(kb));
@@ -85,8 +88,7 @@ fn viscous<const TWO_PHASE: bool>(
         }
         if prm.alpha > 0.0 {
             let c = 0.5 * (prm.c0_of(ka) + prm.c0_of(kb));
-            acc +=
-                viscosity::artificial(m_b, prm.alpha, c, prm.h, rho_a, rho_b, r_ab, vv, grad, eta2);
+            acc += viscosity::artificial(m_b, prm.alpha, c, prm.h, r_ab, vv, grad, inv_den);
         }
     }
     acc
@@ -96,7 +98,8 @@ fn viscous<const TWO_PHASE: bool>(
 /// correction, at the mid-step state (x^{n+1/2}, rho^{n+1/2}, v^n).
 pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph_out: &mut [Vec2]) {
     // Compiled twice, so that a single-phase run carries none of the
-    // two-phase tests in its inner loop (they cost it 5 % of its throughput).
+    // two-phase tests in its inner loop (measured: within the noise, 607
+    // against 610 ns per particle-step on the dam break).
     if prm.air.is_some() {
         forces_of::<true>(prm, cells, f, acc, xsph_out)
     } else {
@@ -128,6 +131,7 @@ fn forces_of<const TWO_PHASE: bool>(
                 return;
             }
             let (pa, va, rho_a, p_a) = (f.pos[a], f.vel[a], f.rho[a], f.p[a]);
+            let inv_rho_a = f.inv_rho[a];
             let mut acc = Vec2::zeros();
             let mut xs = Vec2::zeros();
             cells.for_each_neighbour(f.pos, &pa, s2, mirror, |b, r_ab, r2, m| {
@@ -148,7 +152,7 @@ fn forces_of<const TWO_PHASE: bool>(
                     let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
                     pressure::interface(m_b, p_a, p_b, rho_a, rho_b, z_a, z_b, &grad)
                 } else {
-                    pressure::pressure(m_b, p_a, p_b, rho_a, rho_b, &grad)
+                    pressure::pressure(m_b, p_a, p_b, inv_rho_a * f.inv_rho[b], &grad)
                 };
 
                 // Viscosity: fluid pairs, and walls only when no-slip (ghost velocity).
@@ -399,7 +403,7 @@ pub fn body_force(prm: &Params, cells: &CellList, f: &Fields, centre: Vec2) -> (
                 let grad = r_fw * prm.kernel.f(r2.sqrt());
                 let (m_w, rho_w, rho_f) = (f.mass[w], f.rho[w], f.rho[b]);
                 let p_w = if kf == Kind::Air { f.p_air[w] } else { f.p[w] };
-                let mut a = pressure::pressure(m_w, f.p[b], p_w, rho_f, rho_w, &grad);
+                let mut a = pressure::pressure(m_w, f.p[b], p_w, 1.0 / (rho_f * rho_w), &grad);
                 if !prm.slips(Kind::Body, &f.pos[w]) {
                     let vv = seen(&f.vel[b], m, mirror) - f.ghost[w];
                     a += if prm.air.is_some() {

@@ -70,6 +70,21 @@ impl Particles {
         self.xsph.push(Vec2::zeros());
     }
 
+    /// Room for `n` more particles, so that building a scene does not double
+    /// its arrays as it goes (at 4.3e6 particles the doubling raised the peak
+    /// memory to 357 bytes per particle, against 214 held by the solver).
+    pub fn reserve(&mut self, n: usize) {
+        self.pos.reserve(n);
+        self.vel.reserve(n);
+        self.rho.reserve(n);
+        self.mass.reserve(n);
+        self.kind.reserve(n);
+        self.id.reserve(n);
+        self.acc.reserve(n);
+        self.drho.reserve(n);
+        self.xsph.reserve(n);
+    }
+
     /// Drop the spare capacity left by building the scene one push at a time.
     pub fn shrink_to_fit(&mut self) {
         self.pos.shrink_to_fit();

@@ -14,6 +14,7 @@ fn lattice(a: f64, b: f64, dx: f64) -> impl Iterator<Item = f64> {
 /// surface, then several layers of wall particles outside the tank's inner faces.
 pub fn build_particles(case: &Case) -> Particles {
     let mut parts = Particles::default();
+    parts.reserve((case.estimated_particles() * 1.2) as usize + 1024);
     let dx = case.resolution.dx;
     let prm = crate::params::Params::from_case(case);
     let eos = prm.eos;
@@ -198,17 +199,36 @@ fn near_body(faces: &[crate::body::Face], p: &Vec2, margin: f64) -> bool {
 }
 
 /// Keep the particles flagged in `keep`, renumbering ids 0..n.
-fn retain(p: Particles, keep: &[bool]) -> Particles {
-    let mut out = Particles::default();
-    for i in (0..p.len()).filter(|&i| keep[i]) {
-        out.push(p.kind[i], p.pos[i], p.vel[i], p.rho[i], p.mass[i]);
+/// Keep the particles marked in `keep`, in place (a copy pushed one by one
+/// raised the build's peak memory to 360 bytes per particle), renumbering ids.
+fn retain(mut p: Particles, keep: &[bool]) -> Particles {
+    fn only<T>(v: &mut Vec<T>, keep: &[bool]) {
+        let mut i = 0;
+        v.retain(|_| {
+            i += 1;
+            keep[i - 1]
+        });
     }
-    out
+    only(&mut p.pos, keep);
+    only(&mut p.vel, keep);
+    only(&mut p.rho, keep);
+    only(&mut p.mass, keep);
+    only(&mut p.kind, keep);
+    only(&mut p.acc, keep);
+    only(&mut p.drho, keep);
+    only(&mut p.xsph, keep);
+    p.id = (0..p.pos.len() as u32).collect();
+    p
 }
 
-/// Bytes held per particle by the solver (state, derivatives, cell list and
-/// scratch buffers), for memory estimates.
-pub const BYTES_PER_PARTICLE: usize = 8 * (2 * 4 + 3 + 1 + 2 + 2) + 1 + 4 * 3 + 8 * 2;
+/// Bytes held per particle by the solver, for memory estimates:
+/// the state and derivatives (position, velocity, acceleration, XSPH: 4 x 16;
+/// density, mass, its rate: 3 x 8; kind 1, id 4), the reorder's scratch (29),
+/// the pressure and 1 / rho (16), the wall states (40) and ghost velocities (16), and the
+/// neighbour search (sort key 8, cell 4, order 4, cell starts about 8 for
+/// two cells per particle). `Simulation::heap_bytes` measures it: 214 for the
+/// wedge, 224 for the dam break's mostly empty tank.
+pub const BYTES_PER_PARTICLE: usize = 4 * 16 + 3 * 8 + 1 + 4 + 29 + 16 + 40 + 16 + 8 + 4 + 4 + 8;
 
 /// Pressure and velocity perturbation of an initial Gaussian pulse at a point.
 fn pulse(p: &crate::config::Pulse, at: &Vec2, eos: &crate::eos::Tait) -> (f64, Vec2) {
@@ -226,5 +246,23 @@ fn pulse(p: &crate::config::Pulse, at: &Vec2, eos: &crate::eos::Tait) -> (f64, V
             let s = (at - c).norm() / p.width;
             (p.amplitude * (-s * s).exp(), Vec2::zeros())
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The estimate `sph check` prints agrees with what a built scene holds.
+    #[test]
+    fn memory_estimate_matches_the_solver() {
+        let text = include_str!("../../../cases/dam_break.toml");
+        let mut case: crate::Case = toml::from_str(text).unwrap();
+        case.resolution.dx = 0.02;
+        let sim = crate::Simulation::new(&case).unwrap();
+        let per = sim.heap_bytes() as f64 / sim.particles.len() as f64;
+        let est = super::BYTES_PER_PARTICLE as f64;
+        assert!(
+            (per / est - 1.0).abs() < 0.1,
+            "measured {per:.0} B, estimate {est} B"
+        );
     }
 }

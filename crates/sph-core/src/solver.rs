@@ -36,6 +36,8 @@ pub struct Simulation {
     pub limits: StepLimits,
     /// Pressure of each particle (sorted order, as `particles`).
     pub pressure: Vec<f64>,
+    /// 1 / rho of each particle, set with the wall states in the momentum pass.
+    inv_rho: Vec<f64>,
     cells: CellList,
     order: Vec<u32>,
     scratch: Scratch,
@@ -86,6 +88,7 @@ impl Simulation {
             dt: 0.0,
             limits: StepLimits::default(),
             pressure: vec![0.0; n],
+            inv_rho: vec![0.0; n],
             cells: CellList::default(),
             order: Vec::with_capacity(n),
             scratch: Scratch::default(),
@@ -191,10 +194,15 @@ impl Simulation {
                     .for_each(|(g, v)| *g = *v);
             }
         }
+        self.inv_rho
+            .par_iter_mut()
+            .zip(pt.rho.par_iter())
+            .for_each(|(i, rho)| *i = 1.0 / rho);
         let fields = Fields {
             pos: &pt.pos,
             vel: &pt.vel,
             rho: &pt.rho,
+            inv_rho: &self.inv_rho,
             p: &self.pressure,
             p_air: if self.p_air.is_empty() {
                 &self.pressure
@@ -246,6 +254,7 @@ impl Simulation {
             pos: &pt.pos,
             vel: &pt.vel,
             rho: &pt.rho,
+            inv_rho: &self.inv_rho,
             p: &self.pressure,
             p_air: if self.p_air.is_empty() {
                 &self.pressure
@@ -472,7 +481,7 @@ impl Simulation {
         self.sort_by_cell();
     }
 
-    /// The cell binning alone (its serial part: the counting sort's scatter).
+    /// The cell binning alone (the bounding box, the sort by cell, the cell starts).
     pub fn bench_cell_build(&mut self) {
         self.cells.build(
             &self.particles.pos,
@@ -525,6 +534,7 @@ impl Simulation {
             + self.scratch.heap_bytes()
             + self.cells.heap_bytes()
             + b(&self.pressure)
+            + b(&self.inv_rho)
             + b(&self.order)
             + b(&self.wall)
             + b(&self.ghost)

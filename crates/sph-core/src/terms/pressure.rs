@@ -9,9 +9,12 @@
 
 use crate::particles::Vec2;
 
+/// `inv_rho_ab` = 1 / (rho_a rho_b), from per-particle inverse densities, so
+/// the pair needs no division (with the viscous terms' shared division, 4 %
+/// of the dam break's step: 496 against 515 ns per particle-step).
 #[inline]
-pub fn pressure(m_b: f64, p_a: f64, p_b: f64, rho_a: f64, rho_b: f64, grad: &Vec2) -> Vec2 {
-    grad * (-m_b * (p_a + p_b) / (rho_a * rho_b))
+pub fn pressure(m_b: f64, p_a: f64, p_b: f64, inv_rho_ab: f64, grad: &Vec2) -> Vec2 {
+    grad * (-m_b * (p_a + p_b) * inv_rho_ab)
 }
 
 /// The pressure term of a pair across the air-water interface, with the

@@ -7,45 +7,36 @@ use crate::particles::Vec2;
 /// With rho_a = rho_b this is Morris' sum m_b (mu_a + mu_b)/(rho_a rho_b) ..., whose
 /// continuum limit is nu laplacian(v). (A factor 2 nu in place of 4 nu would give half
 /// the physical viscosity.) eta^2 = 0.01 h^2 keeps r -> 0 finite.
+/// `inv_den` = 1 / ((rho_a + rho_b) (r^2 + eta^2)), which the artificial term
+/// shares: one division per pair serves both.
 #[inline]
-pub fn laminar(
-    m_b: f64,
-    nu: f64,
-    rho_a: f64,
-    rho_b: f64,
-    r_ab: &Vec2,
-    v_ab: &Vec2,
-    grad: &Vec2,
-    eta2: f64,
-) -> Vec2 {
-    // One division per pair rather than a chain of two (2 % of the dam break step).
-    let r2 = r_ab.norm_squared();
-    v_ab * (m_b * 4.0 * nu * r_ab.dot(grad) / ((rho_a + rho_b) * (r2 + eta2)))
+pub fn laminar(m_b: f64, nu: f64, r_ab: &Vec2, v_ab: &Vec2, grad: &Vec2, inv_den: f64) -> Vec2 {
+    v_ab * (m_b * 4.0 * nu * r_ab.dot(grad) * inv_den)
 }
 
 /// Monaghan (1992) artificial viscosity, active for approaching pairs only:
 ///     Pi_ab = -alpha c0 mu_ab / rho_mean,  mu_ab = h v_ab . r_ab / (r^2 + eta^2)  (v_ab . r_ab < 0)
 ///     dv_a/dt = - sum_b m_b Pi_ab grad_a W_ab
 /// Its equivalent kinematic viscosity in 2D is alpha h c0 / 8.
+/// `inv_den` = 1 / ((rho_a + rho_b) (r^2 + eta^2)), as for [`laminar`].
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub fn artificial(
     m_b: f64,
     alpha: f64,
     c0: f64,
     h: f64,
-    rho_a: f64,
-    rho_b: f64,
     r_ab: &Vec2,
     v_ab: &Vec2,
     grad: &Vec2,
-    eta2: f64,
+    inv_den: f64,
 ) -> Vec2 {
     // Only approaching pairs (v_ab . r_ab < 0) are damped. Clamped rather than
     // branched on: half the pairs approach, in no pattern a branch predictor
     // can learn, and the mispredicted branch cost the dam break 12 % of its step.
     let vr = v_ab.dot(r_ab).min(0.0);
-    // pi_ab = -alpha c0 mu_ab / rho_avg, mu_ab = h v.r / (r^2 + eta^2), in one division.
-    let pi = -alpha * c0 * h * vr / ((r_ab.norm_squared() + eta2) * (0.5 * (rho_a + rho_b)));
+    // Pi_ab with rho_mean = (rho_a + rho_b) / 2.
+    let pi = -2.0 * alpha * c0 * h * vr * inv_den;
     grad * (-m_b * pi)
 }
 
