@@ -360,3 +360,116 @@ fn a_sound_speed_too_low_is_warned_and_compresses_the_fluid() {
     assert!(d3 > 0.01, "3 x compresses by only {d3}");
     assert!(d10 < 0.01, "10 x compresses by {d10}");
 }
+
+/// Failure mode, wall penetration (cases/wall_impact.toml): a slab hitting the
+/// floor at 40 m/s with c0 only 5 x the impact speed (warned before the run)
+/// goes through DBC walls first. The run stops with "through a wall", naming
+/// particles that lie inside the wall band, within 600 steps; Adami walls at
+/// the same settings last at least twice as many steps; at the case's own c0 =
+/// 10 x the impact speed both models hold to the end (the cure).
+#[test]
+fn a_fast_impact_goes_through_dbc_walls_first_and_the_run_stops() {
+    let run = |sets: &[&str]| -> (u64, Option<sph_core::Instability>) {
+        let case = common::load("wall_impact.toml", sets);
+        let mut sim = Simulation::new(&case).unwrap();
+        let end = case.end_time();
+        while sim.time < end * (1.0 - 1e-12) {
+            if let Err(e) = sim.step() {
+                return (e.step, Some(e));
+            }
+        }
+        (sim.step, None)
+    };
+    let slow = ["fluid.c0=200"];
+    assert!(
+        common::load("wall_impact.toml", &slow)
+            .warnings()
+            .iter()
+            .any(|w| w.starts_with("fluid.c0")),
+        "c0 = 5 x the impact speed is not warned about"
+    );
+    let (dbc_steps, dbc) = run(&["fluid.c0=200", "physics.wall_model=dbc"]);
+    let (adami_steps, adami) = run(&slow);
+    let dbc = dbc.expect("DBC walls held a 40 m/s impact at c0 = 200 m/s");
+    println!("dbc, c0 = 5 x: {dbc}");
+    println!(
+        "adami, c0 = 5 x: {}",
+        adami.as_ref().map_or("held".into(), |e| e.to_string())
+    );
+    assert!(dbc.quantity.contains("through a wall"), "{dbc}");
+    assert!(dbc_steps < 600, "detected late, at step {dbc_steps}");
+    // The offenders lie in the wall band: below the floor or beside the sides.
+    for o in &dbc.offenders {
+        let (x, y) = (o.pos.x, o.pos.y);
+        assert!(
+            !(0.0..=0.4).contains(&x) || y < 0.0,
+            "id {} at ({x}, {y}) is inside the tank",
+            o.id
+        );
+    }
+    assert!(
+        adami_steps >= 2 * dbc_steps,
+        "Adami walls failed at step {adami_steps}, DBC at {dbc_steps}"
+    );
+    for model in ["dbc", "adami"] {
+        let (steps, err) = run(&[&format!("physics.wall_model={model}")]);
+        assert!(err.is_none(), "{model} at c0 = 10 x: {}", err.unwrap());
+        println!("{model}, c0 = 10 x: held for {steps} steps to the end");
+    }
+}
+
+/// Failure mode, tensile instability (cases/tensile.toml: still water at a
+/// uniform -5 kPa in a closed box, g = 0). Sampled every 0.05 s to t = 0.3 s,
+/// the share of the fluid with a neighbour closer than 0.5 dx: the cubic
+/// spline pairs up a third or more of the particles, the Wendland kernel a few
+/// per cent; the same box under +5 kPa (compression) stays unclumped with
+/// either kernel. The run warns (summary.json and stderr), naming particles.
+#[test]
+fn water_under_tension_clumps_far_more_with_the_cubic_spline() {
+    let clumped = |sets: &[&str]| -> Vec<f64> {
+        let case = common::load("tensile.toml", sets);
+        let mut sim = Simulation::new(&case).unwrap();
+        let fluid = sim.particles.count(Kind::Fluid) as f64;
+        let dx = case.resolution.dx;
+        let mut shares = Vec::new();
+        for k in 1..=6 {
+            while sim.time < 0.05 * k as f64 - 1e-12 {
+                sim.step().unwrap();
+            }
+            shares.push(sim.clumped(0.5 * dx).0 as f64 / fluid);
+        }
+        shares
+    };
+    let mean = |v: &[f64]| v[1..].iter().sum::<f64>() / (v.len() - 1) as f64;
+    let wendland = clumped(&[]);
+    let cubic = clumped(&["physics.kernel=cubic_spline"]);
+    let pressed_w = clumped(&["pulse.amplitude=5000"]);
+    let pressed_c = clumped(&["pulse.amplitude=5000", "physics.kernel=cubic_spline"]);
+    println!("clumped share every 0.05 s: wendland {wendland:.3?}, cubic spline {cubic:.3?}");
+    println!("under compression: wendland {pressed_w:.3?}, cubic spline {pressed_c:.3?}");
+    assert!(mean(&cubic) > 0.3, "cubic spline: {cubic:?}");
+    assert!(mean(&wendland) < 0.1, "wendland: {wendland:?}");
+    assert!(mean(&cubic) > 4.0 * mean(&wendland));
+    for s in pressed_w.iter().chain(&pressed_c) {
+        assert!(
+            *s < 0.01,
+            "clumping under compression: {pressed_w:?} {pressed_c:?}"
+        );
+    }
+    // The run's warning, with the particles named.
+    let case = common::load(
+        "tensile.toml",
+        &["physics.kernel=cubic_spline", "time.end=0.1"],
+    );
+    let out = common::run_into("tensile_cubic", &case);
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let w = s["warnings"].as_array().unwrap();
+    assert!(
+        w.iter().any(|w| {
+            let w = w.as_str().unwrap();
+            w.starts_with("tensile instability") && w.contains("id ") && w.contains("step")
+        }),
+        "no clumping warning: {w:?}"
+    );
+}

@@ -148,6 +148,13 @@ impl Monitor for Reporter {
     fn stop_requested(&mut self) -> bool {
         self.stop.load(std::sync::atomic::Ordering::SeqCst)
     }
+
+    fn warning(&mut self, message: &str) {
+        match &self.bar {
+            Some(b) => b.println(format!("warning: {message}")),
+            None => eprintln!("warning: {message}"),
+        }
+    }
 }
 
 fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {

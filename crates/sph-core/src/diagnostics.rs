@@ -78,7 +78,8 @@ pub struct Instability {
     pub offenders: Vec<Offender>,
 }
 
-fn describe(o: &[Offender], count: usize) -> String {
+/// "in N particle(s): id .. at (x, y) value v; ...", as in an instability report.
+pub fn describe(o: &[Offender], count: usize) -> String {
     let list: Vec<String> = o
         .iter()
         .map(|o| {

@@ -410,6 +410,39 @@ impl Simulation {
         diagnostics::max_density_error(&self.particles, &|k| self.params.eos_of(k).rho0)
     }
 
+    /// Fluid particles with a neighbour of their own phase closer than
+    /// `min_sep`: the mark of the tensile instability, in which particles
+    /// under negative pressure clump in pairs and chains (Swegle, Hicks &
+    /// Attaway 1995). Returns how many, and the first few by id (value: the
+    /// distance over dx).
+    pub fn clumped(&self, min_sep: f64) -> (usize, Vec<diagnostics::Offender>) {
+        let pt = &self.particles;
+        let mirror = self.params.mirror.as_ref();
+        let s2 = min_sep * min_sep;
+        let mut hits: Vec<diagnostics::Offender> = (0..pt.len())
+            .into_par_iter()
+            .filter(|&a| pt.kind[a].is_fluid())
+            .filter_map(|a| {
+                let mut d2 = f64::INFINITY;
+                self.cells
+                    .for_each_neighbour(&pt.pos, &pt.pos[a], s2, mirror, |b, _, r2, m| {
+                        if (b != a || m) && pt.kind[b] == pt.kind[a] {
+                            d2 = d2.min(r2);
+                        }
+                    });
+                (d2 < s2).then(|| diagnostics::Offender {
+                    id: pt.id[a],
+                    pos: pt.pos[a],
+                    value: d2.sqrt() / self.params.dx,
+                })
+            })
+            .collect();
+        hits.sort_by_key(|o| o.id);
+        let n = hits.len();
+        hits.truncate(5);
+        (n, hits)
+    }
+
     /// A copy of the particle state ordered by id (stable across reordering).
     pub fn frame(&self) -> Frame {
         let pt = &self.particles;

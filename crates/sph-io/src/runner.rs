@@ -43,6 +43,8 @@ pub struct Progress {
 /// Receives progress and may ask the run to stop (Ctrl-C, a Python interrupt).
 pub trait Monitor: Send {
     fn progress(&mut self, p: &Progress);
+    /// A warning raised during the run (also kept in summary.json).
+    fn warning(&mut self, _message: &str) {}
     fn stop_requested(&mut self) -> bool {
         false
     }
@@ -404,6 +406,8 @@ fn run_in_pool(
         checkpoint::write(&opts.out, &ck).map_err(|e| werr(&opts.out.join(checkpoint::FILE), e))
     };
     let (mut status, mut message) = ("completed", String::new());
+    let mut warnings = case.warnings();
+    let mut clump_warned = false;
     // Stop when within a relative 1e-9 of the end, so round-off does not add a step.
     while sim.time < end * (1.0 - 1e-12) {
         let t_frame = (next_frame as f64 * interval).min(end);
@@ -453,6 +457,13 @@ fn run_in_pool(
             rows.clear();
             write_frame(&sim, &mut w, &mut index)?;
             next_frame += 1;
+            if !clump_warned {
+                if let Some(msg) = clumping(&sim) {
+                    monitor.warning(&msg);
+                    warnings.push(msg);
+                    clump_warned = true;
+                }
+            }
         }
 
         let elapsed = loop_start.elapsed().as_secs_f64();
@@ -520,7 +531,7 @@ fn run_in_pool(
         particle_steps_per_second: (sim.step - first_step) as f64 * n as f64 / loop_secs.max(1e-9),
         threads,
         version: VERSION.to_string(),
-        warnings: case.warnings(),
+        warnings,
         resumed_from_step: resumed.map(|ck| ck.state.step),
     };
     let sj = opts.out.join("summary.json");
@@ -726,4 +737,23 @@ impl PointProbes {
         use std::io::Write;
         self.csv.flush()
     }
+}
+
+/// At each frame: a warning once more than 1 % of the fluid has a neighbour
+/// closer than half a spacing (particles clumping under negative pressure).
+fn clumping(sim: &Simulation) -> Option<String> {
+    let fluid = sim.particles.count(Kind::Fluid) + sim.particles.count(Kind::Air);
+    let (n, first) = sim.clumped(0.5 * sim.params.dx);
+    (n as f64 > 0.01 * fluid as f64).then(|| {
+        format!(
+            "tensile instability: {n} of {fluid} fluid particles ({:.1} %) have a neighbour \
+             closer than 0.5 dx at step {} (t = {:.6e} s), {} (value: distance / dx); \
+             particles clump where the pressure is negative. The Wendland kernel \
+             (physics.kernel, the default) resists it far better than the cubic spline",
+            100.0 * n as f64 / fluid as f64,
+            sim.step,
+            sim.time,
+            sph_core::diagnostics::describe(&first, n)
+        )
+    })
 }
