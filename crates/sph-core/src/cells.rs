@@ -189,7 +189,8 @@ impl CellList {
     }
 
     pub fn heap_bytes(&self) -> usize {
-        (self.start.capacity() + self.cell_of.capacity()) * 4 + self.keys.capacity() * 8
+        use crate::particles::vec_bytes;
+        vec_bytes(&self.start) + vec_bytes(&self.cell_of) + vec_bytes(&self.keys)
     }
 
     /// Whether a point lies inside the grid's interior (where the stencil is valid).

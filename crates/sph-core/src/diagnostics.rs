@@ -78,6 +78,28 @@ pub struct Instability {
     pub offenders: Vec<Offender>,
 }
 
+/// The particles for which `bad` gives a value: how many, and the first five
+/// by id (the same whatever the thread count).
+pub fn offenders(
+    p: &Particles,
+    bad: &(dyn Fn(usize) -> Option<f64> + Sync),
+) -> (usize, Vec<Offender>) {
+    let mut hits: Vec<Offender> = (0..p.len())
+        .into_par_iter()
+        .filter_map(|i| {
+            bad(i).map(|value| Offender {
+                id: p.id[i],
+                pos: p.pos[i],
+                value,
+            })
+        })
+        .collect();
+    hits.sort_by_key(|o| o.id);
+    let count = hits.len();
+    hits.truncate(5);
+    (count, hits)
+}
+
 /// "in N particle(s): id .. at (x, y) value v; ...", as in an instability report.
 pub fn describe(o: &[Offender], count: usize) -> String {
     let list: Vec<String> = o
@@ -104,28 +126,16 @@ pub fn check_state(
 ) -> Result<(), Instability> {
     let report =
         |quantity: &str, bad: &(dyn Fn(usize) -> Option<f64> + Sync)| -> Result<(), Instability> {
-            let mut hits: Vec<Offender> = (0..p.len())
-                .into_par_iter()
-                .filter_map(|i| {
-                    bad(i).map(|value| Offender {
-                        id: p.id[i],
-                        pos: p.pos[i],
-                        value,
-                    })
-                })
-                .collect();
-            if hits.is_empty() {
+            let (count, offenders) = offenders(p, bad);
+            if count == 0 {
                 return Ok(());
             }
-            hits.sort_by_key(|o| o.id);
-            let count = hits.len();
-            hits.truncate(5);
             Err(Instability {
                 quantity: quantity.to_string(),
                 step,
                 time,
                 count,
-                offenders: hits,
+                offenders,
             })
         };
     report("non-finite position, velocity or density", &|i| {

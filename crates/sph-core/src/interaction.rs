@@ -72,8 +72,9 @@ fn viscous<const TWO_PHASE: bool>(
     let mut acc = Vec2::zeros();
     let eta2 = prm.eta2;
     // One division serves both terms (their denominators are the same).
-    let inv_den = 1.0 / ((rho_a + rho_b) * (r_ab.norm_squared() + eta2));
+    let inv_den = || 1.0 / ((rho_a + rho_b) * (r_ab.norm_squared() + eta2));
     if !TWO_PHASE {
+        let inv_den = inv_den();
         if prm.nu > 0.0 {
             acc += viscosity::laminar(m_b, prm.nu, r_ab, vv, grad, inv_den);
         }
@@ -88,7 +89,7 @@ fn viscous<const TWO_PHASE: bool>(
         }
         if prm.alpha > 0.0 {
             let c = 0.5 * (prm.c0_of(ka) + prm.c0_of(kb));
-            acc += viscosity::artificial(m_b, prm.alpha, c, prm.h, r_ab, vv, grad, inv_den);
+            acc += viscosity::artificial(m_b, prm.alpha, c, prm.h, r_ab, vv, grad, inv_den());
         }
     }
     acc

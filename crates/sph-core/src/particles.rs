@@ -70,21 +70,6 @@ impl Particles {
         self.xsph.push(Vec2::zeros());
     }
 
-    /// Room for `n` more particles, so that building a scene does not double
-    /// its arrays as it goes (at 4.3e6 particles the doubling raised the peak
-    /// memory to 357 bytes per particle, against 214 held by the solver).
-    pub fn reserve(&mut self, n: usize) {
-        self.pos.reserve(n);
-        self.vel.reserve(n);
-        self.rho.reserve(n);
-        self.mass.reserve(n);
-        self.kind.reserve(n);
-        self.id.reserve(n);
-        self.acc.reserve(n);
-        self.drho.reserve(n);
-        self.xsph.reserve(n);
-    }
-
     /// Drop the spare capacity left by building the scene one push at a time.
     pub fn shrink_to_fit(&mut self) {
         self.pos.shrink_to_fit();
@@ -96,6 +81,19 @@ impl Particles {
         self.acc.shrink_to_fit();
         self.drho.shrink_to_fit();
         self.xsph.shrink_to_fit();
+    }
+
+    /// Heap bytes held by the arrays.
+    pub fn heap_bytes(&self) -> usize {
+        vec_bytes(&self.pos)
+            + vec_bytes(&self.vel)
+            + vec_bytes(&self.rho)
+            + vec_bytes(&self.mass)
+            + vec_bytes(&self.kind)
+            + vec_bytes(&self.id)
+            + vec_bytes(&self.acc)
+            + vec_bytes(&self.drho)
+            + vec_bytes(&self.xsph)
     }
 
     pub fn count(&self, kind: Kind) -> usize {
@@ -134,9 +132,11 @@ pub struct Scratch {
 
 impl Scratch {
     pub fn heap_bytes(&self) -> usize {
-        self.v0.capacity() * std::mem::size_of::<Vec2>()
-            + self.s0.capacity() * 8
-            + self.u0.capacity() * 4
-            + self.k0.capacity()
+        vec_bytes(&self.v0) + vec_bytes(&self.s0) + vec_bytes(&self.u0) + vec_bytes(&self.k0)
     }
+}
+
+/// Heap bytes a vector holds (its capacity), for the memory reports.
+pub fn vec_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
 }

@@ -419,28 +419,19 @@ impl Simulation {
         let pt = &self.particles;
         let mirror = self.params.mirror.as_ref();
         let s2 = min_sep * min_sep;
-        let mut hits: Vec<diagnostics::Offender> = (0..pt.len())
-            .into_par_iter()
-            .filter(|&a| pt.kind[a].is_fluid())
-            .filter_map(|a| {
-                let mut d2 = f64::INFINITY;
-                self.cells
-                    .for_each_neighbour(&pt.pos, &pt.pos[a], s2, mirror, |b, _, r2, m| {
-                        if (b != a || m) && pt.kind[b] == pt.kind[a] {
-                            d2 = d2.min(r2);
-                        }
-                    });
-                (d2 < s2).then(|| diagnostics::Offender {
-                    id: pt.id[a],
-                    pos: pt.pos[a],
-                    value: d2.sqrt() / self.params.dx,
-                })
-            })
-            .collect();
-        hits.sort_by_key(|o| o.id);
-        let n = hits.len();
-        hits.truncate(5);
-        (n, hits)
+        diagnostics::offenders(pt, &|a| {
+            if !pt.kind[a].is_fluid() {
+                return None;
+            }
+            let mut d2 = f64::INFINITY;
+            self.cells
+                .for_each_neighbour(&pt.pos, &pt.pos[a], s2, mirror, |b, _, r2, m| {
+                    if (b != a || m) && pt.kind[b] == pt.kind[a] {
+                        d2 = d2.min(r2);
+                    }
+                });
+            (d2 < s2).then(|| d2.sqrt() / self.params.dx)
+        })
     }
 
     /// A copy of the particle state ordered by id (stable across reordering).
@@ -551,19 +542,8 @@ impl Simulation {
     /// Heap bytes held by the solver's arrays (particles, scratch, cell list,
     /// wall states): the memory a run needs per particle, without output.
     pub fn heap_bytes(&self) -> usize {
-        fn b<T>(v: &Vec<T>) -> usize {
-            v.capacity() * std::mem::size_of::<T>()
-        }
-        let p = &self.particles;
-        b(&p.pos)
-            + b(&p.vel)
-            + b(&p.rho)
-            + b(&p.mass)
-            + b(&p.kind)
-            + b(&p.id)
-            + b(&p.acc)
-            + b(&p.drho)
-            + b(&p.xsph)
+        use crate::particles::vec_bytes as b;
+        self.particles.heap_bytes()
             + self.scratch.heap_bytes()
             + self.cells.heap_bytes()
             + b(&self.pressure)
