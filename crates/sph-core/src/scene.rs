@@ -13,8 +13,18 @@ fn lattice(a: f64, b: f64, dx: f64) -> impl Iterator<Item = f64> {
 /// Fluid blocks on a lattice, in hydrostatic equilibrium under their own top
 /// surface, then several layers of wall particles outside the tank's inner faces.
 pub fn build_particles(case: &Case) -> Particles {
-    let mut parts = Particles::default();
     let dx = case.resolution.dx;
+    let body = case
+        .body
+        .as_ref()
+        .map(|b| crate::body::RigidBody::new(b, dx, case.body_layers(), false));
+    let mut parts = Builder {
+        parts: Particles::default(),
+        body: body.as_ref(),
+        margin: 0.5 * dx,
+        plane: case.symmetry_plane(),
+        tol: 1e-9 * dx,
+    };
     let prm = crate::params::Params::from_case(case);
     let eos = prm.eos;
     let g_down = (-case.physics.gravity[1]).max(0.0);
@@ -104,33 +114,49 @@ pub fn build_particles(case: &Case) -> Particles {
             }
         }
     }
-    if let Some(b) = &case.body {
-        let layers = case.body_layers();
-        let body = crate::body::RigidBody::new(b, dx, layers, false);
-
-        // Water does not start inside the body (or within half a spacing of it).
-        let keep: Vec<bool> = (0..parts.len())
-            .map(|i| {
-                let rel = parts.pos[i] - body.keel;
-                !parts.kind[i].is_fluid() || !near_body(&body.faces, &rel, 0.5 * dx)
-            })
-            .collect();
-        parts = retain(parts, &keep);
-        for p in crate::body::particles(&body.faces, dx, layers) {
+    if let Some(body) = &body {
+        for p in crate::body::particles(&body.faces, dx, case.body_layers()) {
             let x = body.keel + p;
             parts.push(Kind::Body, x, body.kin.velocity_at(&x), eos.rho0, wall_mass);
         }
     }
-    if let Some(x0) = case.symmetry_plane() {
-        parts = half(parts, x0, dx);
+    parts.parts
+}
+
+/// Collects a scene's particles, dropping as it goes those the scene does not
+/// keep: water within half a spacing of the body, and in a symmetric scene the
+/// side x < x0 of the plane (a particle on the plane is its own image, so it
+/// keeps half its mass: it and its image make one particle). Building the
+/// whole scene and cutting it afterwards peaked at 280 bytes per particle for
+/// the 4.5e6-particle half wedge scene, twice its particles held at once.
+struct Builder<'a> {
+    parts: Particles,
+    body: Option<&'a crate::body::RigidBody>,
+    margin: f64,
+    plane: Option<f64>,
+    tol: f64,
+}
+
+impl Builder<'_> {
+    fn push(&mut self, kind: Kind, pos: Vec2, vel: Vec2, rho: f64, mass: f64) {
+        if let (true, Some(b)) = (kind.is_fluid(), self.body) {
+            if near_body(&b.faces, &(pos - b.keel), self.margin) {
+                return;
+            }
+        }
+        let mass = match self.plane {
+            Some(x0) if pos.x < x0 - self.tol => return,
+            Some(x0) if pos.x <= x0 + self.tol => 0.5 * mass,
+            _ => mass,
+        };
+        self.parts.push(kind, pos, vel, rho, mass);
     }
-    parts
 }
 
 /// The air outside the water: the layer on the water, at the hydrostatic
 /// pressure of the air above (zero at its top), and the regions that do not
 /// lie in water (regions in water were carved out of it above).
-fn build_air(case: &Case, a: &crate::params::AirPhase, parts: &mut Particles) {
+fn build_air(case: &Case, a: &crate::params::AirPhase, parts: &mut Builder) {
     let dx = case.resolution.dx;
     let g_down = (-case.physics.gravity[1]).max(0.0);
     let in_water = |x: f64, y: f64| {
@@ -177,47 +203,8 @@ fn build_air(case: &Case, a: &crate::params::AirPhase, parts: &mut Particles) {
     }
 }
 
-/// Keep the side x >= x0 of a symmetric scene. A particle on the plane is its
-/// own image, so it keeps half its mass (it and its image make one particle).
-fn half(p: Particles, x0: f64, dx: f64) -> Particles {
-    let tol = 1e-9 * dx;
-    let mut out = Particles::default();
-    for i in 0..p.len() {
-        let x = p.pos[i].x;
-        if x > x0 + tol {
-            out.push(p.kind[i], p.pos[i], p.vel[i], p.rho[i], p.mass[i]);
-        } else if x >= x0 - tol {
-            out.push(p.kind[i], p.pos[i], p.vel[i], p.rho[i], 0.5 * p.mass[i]);
-        }
-    }
-    out
-}
-
 fn near_body(faces: &[crate::body::Face], p: &Vec2, margin: f64) -> bool {
     faces.iter().all(|f| (p - f.a).dot(&f.normal) < margin)
-}
-
-/// Keep the particles flagged in `keep`, in place, renumbering ids 0..n (a
-/// copy pushed one by one raised the build's peak memory at 1e6 particles
-/// from 299 to 378 bytes per particle).
-fn retain(mut p: Particles, keep: &[bool]) -> Particles {
-    fn only<T>(v: &mut Vec<T>, keep: &[bool]) {
-        let mut i = 0;
-        v.retain(|_| {
-            i += 1;
-            keep[i - 1]
-        });
-    }
-    only(&mut p.pos, keep);
-    only(&mut p.vel, keep);
-    only(&mut p.rho, keep);
-    only(&mut p.mass, keep);
-    only(&mut p.kind, keep);
-    only(&mut p.acc, keep);
-    only(&mut p.drho, keep);
-    only(&mut p.xsph, keep);
-    p.id = (0..p.pos.len() as u32).collect();
-    p
 }
 
 /// Bytes held per particle by the solver, for memory estimates:
