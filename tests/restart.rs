@@ -178,6 +178,34 @@ fn a_resumed_wedge_entry_is_bit_identical() {
     stop_and_resume("restart_wedge", &case, 53);
 }
 
+/// The Verlet scheme carries a second leapfrog chain (v and rho one step back)
+/// and the previous step: resuming restores both, across the scheme's Euler
+/// steps (every 40th), with and without a body, a symmetry plane and zones.
+#[test]
+fn a_resumed_verlet_run_is_bit_identical() {
+    let case = common::load(
+        "dam_break.toml",
+        &[
+            "resolution.dx=0.05",
+            "time.end=0.2",
+            "output.frame_interval=0.05",
+            "time.scheme=verlet",
+        ],
+    );
+    stop_and_resume("restart_db_verlet", &case, 39);
+    let case = common::load(
+        "wedge.toml",
+        &[
+            "resolution.dx=0.01",
+            "sea.width=0.8",
+            "sea.depth=0.4",
+            "time.end=0.004",
+            "time.scheme=verlet",
+        ],
+    );
+    stop_and_resume("restart_wedge_verlet", &case, 53);
+}
+
 #[test]
 fn a_resumed_free_drop_is_bit_identical() {
     let case = common::load(

@@ -17,9 +17,19 @@ use sph_core::{Kind, Simulation};
 /// finite time to lift; the MPS front of the same paper is the like-for-like
 /// reference and must agree within 10 %. Against the experiments the front is
 /// checked within 25 % and the deviations printed for the record.
+///
+/// Both time schemes are held to these tolerances: the default symplectic one
+/// and the one-pass Verlet scheme (`time.scheme = "verlet"`).
 #[test]
 fn dam_break_front_follows_the_references() {
-    let case = common::load("dam_break.toml", &["resolution.dx=0.04"]);
+    for scheme in ["symplectic", "verlet"] {
+        dam_break_front(scheme);
+    }
+}
+
+fn dam_break_front(scheme: &str) {
+    let set = format!("time.scheme={scheme}");
+    let case = common::load("dam_break.toml", &["resolution.dx=0.04", &set]);
     let a: f64 = 1.0;
     let g: f64 = 9.81;
     let dx = case.resolution.dx;
@@ -27,7 +37,7 @@ fn dam_break_front_follows_the_references() {
     let mut sim = Simulation::new(&case).unwrap();
     let mut history: Vec<(f64, f64)> = vec![(0.0, 1.0)];
     while sim.time * t_scale < 2.95 {
-        sim.step().unwrap();
+        sim.step().unwrap_or_else(|e| panic!("{scheme}: {e}"));
         let p = &sim.particles;
         let front = (0..p.len())
             .filter(|&i| p.kind[i] == Kind::Fluid)
@@ -51,13 +61,17 @@ fn dam_break_front_follows_the_references() {
             let zs = z_at(ti);
             let err = (zs - zi) / zi;
             println!(
-                "{name}: T = {ti:.3}  Z = {zs:.3} (ref {zi:.3}, {:+.1} %)",
+                "{scheme}, {name}: T = {ti:.3}  Z = {zs:.3} (ref {zi:.3}, {:+.1} %)",
                 100.0 * err
             );
             worst = worst.max(err.abs());
         }
-        println!("{name}: worst {:.1} %", 100.0 * worst);
-        assert!(worst < tol, "{name}: front off by {:.1} %", 100.0 * worst);
+        println!("{scheme}, {name}: worst {:.1} %", 100.0 * worst);
+        assert!(
+            worst < tol,
+            "{scheme}, {name}: front off by {:.1} %",
+            100.0 * worst
+        );
     };
     check(
         "Koshizuka & Oka MPS",
@@ -79,7 +93,8 @@ fn dam_break_front_follows_the_references() {
     );
 }
 
-/// Every wall model and density-diffusion variant holds a still column: 2 s of
+/// Every wall model and density-diffusion variant, and the Verlet scheme,
+/// holds a still column: 2 s of
 /// the hydrostatic tank at dx = H/10, no particle leaves the tank, the density
 /// stays within 1 % of the hydrostatic start (c0 = 10 sqrt(2 g H) allows ~1 %),
 /// and the bottom-row pressure, averaged over the last 0.5 s, lies within 5 %
@@ -96,6 +111,7 @@ fn wall_models_and_diffusion_variants_hold_a_still_column() {
         ("physics.density_diffusion=fourtakas", 0.05),
         ("physics.density_diffusion=antuono", 0.05),
         ("physics.kernel=cubic_spline", 0.05),
+        ("time.scheme=verlet", 0.05),
     ] {
         let case = common::load(
             "hydrostatic.toml",
@@ -472,4 +488,37 @@ fn water_under_tension_clumps_far_more_with_the_cubic_spline() {
         }),
         "no clumping warning: {w:?}"
     );
+}
+
+/// Where the Verlet scheme fails without its Euler steps: the leapfrog's two
+/// chains (even and odd steps) are free to drift apart, and with no Euler
+/// step to tie them the dam break at dx = a/25 blows up before the surge
+/// reaches the far wall (measured: step 3173, t = 0.58 s, a particle through
+/// the floor at 19 m/s; a build with other rounding left the density band at
+/// step 3605). With one
+/// Euler step in 40 (the default) the same run completes and its front
+/// follows the references (`dam_break_front_follows_the_references`).
+#[test]
+fn verlet_without_euler_steps_goes_unstable_in_the_dam_break() {
+    let case = common::load(
+        "dam_break.toml",
+        &[
+            "resolution.dx=0.04",
+            "time.scheme=verlet",
+            "time.verlet_euler_every=1000000000",
+        ],
+    );
+    let end = case.time.end.unwrap();
+    let mut sim = Simulation::new(&case).unwrap();
+    let err = loop {
+        if let Err(e) = sim.step() {
+            break e;
+        }
+        assert!(
+            sim.time < end,
+            "the pure leapfrog held for the whole {end} s"
+        );
+    };
+    println!("pure leapfrog: {err}");
+    assert!(!err.offenders.is_empty(), "no particle named: {err}");
 }

@@ -398,6 +398,30 @@ pub struct Time {
     /// Viscous limit: dt <= cfl_visc h^2 / nu.
     #[serde(default = "default_cfl_visc")]
     pub cfl_visc: f64,
+    /// Time integration scheme (`solver`).
+    #[serde(default)]
+    pub scheme: Scheme,
+    /// Verlet only: one step in this many is an Euler step, which ties the
+    /// scheme's two leapfrog chains together (DualSPHysics uses 40).
+    #[serde(default = "default_verlet_euler_every")]
+    pub verlet_euler_every: u64,
+}
+
+/// How the solver advances a step.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Scheme {
+    /// Position Verlet with the density drifted like a position: symplectic for
+    /// the acoustic pair, two neighbour passes per step.
+    #[default]
+    Symplectic,
+    /// The leapfrog of Verlet (1967) as in DualSPHysics (Crespo et al. 2015):
+    /// v^{n+1} = v^{n-1} + 2 dt a^n from one neighbour pass per step.
+    Verlet,
+}
+
+fn default_verlet_euler_every() -> u64 {
+    40
 }
 
 fn default_cfl() -> f64 {
@@ -1161,6 +1185,12 @@ impl Case {
 
         if self.output.series_every == Some(0) {
             return Err(CaseError::new("output.series_every", "must be at least 1"));
+        }
+        if t.verlet_euler_every == 0 {
+            return Err(CaseError::new(
+                "time.verlet_euler_every",
+                "must be at least 1",
+            ));
         }
         for (i, z) in self.damping.iter().enumerate() {
             let key = |k: &str| format!("damping[{i}].{k}");

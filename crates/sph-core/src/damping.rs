@@ -124,12 +124,50 @@ pub fn apply(
             .zip(pt.vel.par_iter())
             .for_each(|(m, v)| *m += (v - *m) * w);
     }
-    let mean = &pt.vmean;
-    pt.vel
-        .par_iter_mut()
-        .zip(pt.rho.par_iter_mut())
-        .zip(pt.pos.par_iter())
-        .zip(pt.kind.par_iter())
+    let (pos, kind, mean) = (&pt.pos, &pt.kind, &pt.vmean);
+    relax(
+        zones,
+        &mut pt.vel,
+        &mut pt.rho,
+        pos,
+        kind,
+        mean,
+        dt,
+        rho_ref,
+    );
+    // The Verlet scheme's second chain is relaxed alike, or its next step
+    // would restore what the zone took out.
+    if !pt.vel_prev.is_empty() {
+        relax(
+            zones,
+            &mut pt.vel_prev,
+            &mut pt.rho_prev,
+            pos,
+            kind,
+            mean,
+            dt,
+            rho_ref,
+        );
+    }
+}
+
+/// Relax velocities towards the running mean (or rest) and densities towards
+/// the reference, by exp(-sigma dt).
+#[allow(clippy::too_many_arguments)]
+fn relax(
+    zones: &[Zone],
+    vel: &mut [Vec2],
+    rho: &mut [f64],
+    pos: &[Vec2],
+    kind: &[Kind],
+    mean: &[Vec2],
+    dt: f64,
+    rho_ref: &(dyn Fn(Kind, &Vec2) -> f64 + Sync),
+) {
+    vel.par_iter_mut()
+        .zip(rho.par_iter_mut())
+        .zip(pos.par_iter())
+        .zip(kind.par_iter())
         .enumerate()
         .for_each(|(i, (((v, rho), x), k))| {
             if !k.is_fluid() {

@@ -31,6 +31,10 @@ pub struct Fields<'a> {
     pub pos: &'a [Vec2],
     pub vel: &'a [Vec2],
     pub rho: &'a [f64],
+    /// The density that density diffusion acts on: rho, or in the Verlet scheme
+    /// rho^{n-1}, since a leapfrog grows any diffusion it centres (Euler over
+    /// the leapfrog's span from the older chain is stable).
+    pub rho_diffused: &'a [f64],
     /// 1 / rho, so that the pressure term needs no division per pair.
     pub inv_rho: &'a [f64],
     pub p: &'a [f64],
@@ -95,6 +99,170 @@ fn viscous<const TWO_PHASE: bool>(
     acc
 }
 
+/// Constants of the pair terms, shared by the passes.
+struct Pairs<'a> {
+    prm: &'a Params,
+    f: &'a Fields<'a>,
+    mirror: Option<&'a Mirror>,
+    /// Two-phase with the acoustic Riemann interface terms.
+    riemann: bool,
+    use_xsph: bool,
+    dbc: bool,
+    water: Diffusivity,
+    air: Option<Diffusivity>,
+    /// Renormalised density gradients (Antuono diffusion only).
+    grad_rho: &'a [Vec2],
+}
+
+impl<'a> Pairs<'a> {
+    fn new<const TWO_PHASE: bool>(
+        prm: &'a Params,
+        f: &'a Fields<'a>,
+        grad_rho: &'a [Vec2],
+    ) -> Self {
+        Pairs {
+            prm,
+            f,
+            mirror: prm.mirror.as_ref(),
+            riemann: TWO_PHASE && prm.air.is_some_and(|a| a.riemann),
+            use_xsph: prm.xsph_eps > 0.0,
+            dbc: prm.wall_model == WallModel::Dbc,
+            water: Diffusivity::of(prm, &prm.eos),
+            air: prm.air.map(|a| Diffusivity::of(prm, &a.eos)),
+            grad_rho,
+        }
+    }
+
+    /// Momentum (pressure and viscosity) and XSPH terms of fluid particle a
+    /// from one neighbour b, with W and grad W of the pair. Returned, not added
+    /// into references: the sums then stay in registers.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn momentum<const TWO_PHASE: bool>(
+        &self,
+        a: usize,
+        b: usize,
+        r_ab: &Vec2,
+        m: bool,
+        w: f64,
+        grad: &Vec2,
+    ) -> (Vec2, Vec2) {
+        let (prm, f, mirror) = (self.prm, self.f, self.mirror);
+        let (ka, va, rho_a, p_a) = (f.kind[a], f.vel[a], f.rho[a], f.p[a]);
+        let (m_b, rho_b, kb) = (f.mass[b], f.rho[b], f.kind[b]);
+        let fluid_b = kb.is_fluid();
+
+        let p_b = if TWO_PHASE && ka == Kind::Air && !fluid_b {
+            f.p_air[b]
+        } else {
+            f.p[b]
+        };
+        let mut acc = if self.riemann && fluid_b && kb != ka {
+            let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
+            pressure::interface(m_b, p_a, p_b, rho_a, rho_b, z_a, z_b, grad)
+        } else {
+            pressure::pressure(m_b, p_a, p_b, f.inv_rho[a] * f.inv_rho[b], grad)
+        };
+        let mut xs = Vec2::zeros();
+
+        // Viscosity: fluid pairs, and walls only when no-slip (ghost velocity).
+        if fluid_b {
+            let vv = va - seen(&f.vel[b], m, mirror);
+            acc += viscous::<TWO_PHASE>(prm, ka, kb, m_b, rho_a, rho_b, r_ab, &vv, grad);
+            if self.use_xsph && kb == ka {
+                xs = -xsph::xsph(m_b, rho_a, rho_b, &vv, w);
+            }
+        } else if !prm.slips(kb, &f.pos[b]) {
+            let vv = va - seen(&f.ghost[b], m, mirror);
+            acc += viscous::<TWO_PHASE>(prm, ka, ka, m_b, rho_a, rho_b, r_ab, &vv, grad);
+        }
+        (acc, xs)
+    }
+
+    /// Continuity and density diffusion of particle a (fluid, or a DBC wall)
+    /// from one neighbour b; `d` is the diffusivity of a's phase.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn density<const TWO_PHASE: bool>(
+        &self,
+        d: &Diffusivity,
+        a: usize,
+        b: usize,
+        r_ab: &Vec2,
+        m: bool,
+        grad: &Vec2,
+    ) -> f64 {
+        let (prm, f, mirror) = (self.prm, self.f, self.mirror);
+        let (ka, kb) = (f.kind[a], f.kind[b]);
+        let (fluid_a, fluid_b) = (ka.is_fluid(), kb.is_fluid());
+        let (m_b, rho_a, rho_b) = (f.mass[b], f.rho[a], f.rho[b]);
+        let v_ab = f.vel[a] - seen(&f.vel[b], m, mirror);
+        let mut dr = if self.riemann && fluid_a && fluid_b && kb != ka {
+            let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
+            continuity::continuity_interface(rho_a, m_b, rho_b, z_a, z_b, &v_ab, grad)
+        } else if TWO_PHASE {
+            continuity::continuity_volume(rho_a, m_b, rho_b, &v_ab, grad)
+        } else {
+            continuity::continuity(m_b, &v_ab, grad)
+        };
+        if fluid_a && kb == ka {
+            let (dhc, eta2) = (d.delta_h_c0, prm.eta2);
+            let (rho_a, rho_b) = (f.rho_diffused[a], f.rho_diffused[b]);
+            match prm.diffusion {
+                DensityDiffusion::None => {}
+                DensityDiffusion::Molteni => {
+                    dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, m_b, r_ab, grad, eta2);
+                }
+                DensityDiffusion::Fourtakas => {
+                    let rho_h = d.hydrostatic.difference(prm.gravity.dot(r_ab));
+                    dr += diffusion::molteni(dhc, rho_a, rho_b, rho_h, m_b, r_ab, grad, eta2);
+                }
+                DensityDiffusion::Antuono => {
+                    let g_b = seen(&self.grad_rho[b], m, mirror);
+                    dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, m_b, r_ab, grad, eta2);
+                    dr += diffusion::antuono_correction(
+                        dhc,
+                        &self.grad_rho[a],
+                        &g_b,
+                        m_b,
+                        rho_b,
+                        grad,
+                    );
+                }
+            }
+        }
+        dr
+    }
+
+    /// The diffusivity of particle a's phase.
+    fn diffusivity<const TWO_PHASE: bool>(&self, a: usize) -> Diffusivity {
+        match (TWO_PHASE, self.f.kind[a], self.air) {
+            (true, Kind::Air, Some(d)) => d,
+            _ => self.water,
+        }
+    }
+
+    /// The density rate of particle a (zero for walls that do not evolve one).
+    fn density_sum<const TWO_PHASE: bool>(&self, cells: &CellList, a: usize) -> f64 {
+        let f = self.f;
+        let fluid_a = f.kind[a].is_fluid();
+        if !fluid_a && !self.dbc {
+            return 0.0;
+        }
+        let d = self.diffusivity::<TWO_PHASE>(a);
+        let s2 = self.prm.kernel.support().powi(2);
+        let mut dr = 0.0;
+        cells.for_each_neighbour(f.pos, &f.pos[a], s2, self.mirror, |b, r_ab, r2, m| {
+            if (b == a && !m) || (!fluid_a && !f.kind[b].is_fluid()) {
+                return;
+            }
+            let grad = r_ab * self.prm.kernel.f(r2.sqrt());
+            dr += self.density::<TWO_PHASE>(&d, a, b, &r_ab, m, &grad);
+        });
+        dr
+    }
+}
+
 /// The momentum pass: pressure gradient, viscosity, gravity and the XSPH
 /// correction, at the mid-step state (x^{n+1/2}, rho^{n+1/2}, v^n).
 pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph_out: &mut [Vec2]) {
@@ -102,93 +270,59 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
     // two-phase tests in its inner loop (measured: within the noise, 607
     // against 610 ns per particle-step on the dam break).
     if prm.air.is_some() {
-        forces_of::<true>(prm, cells, f, acc, xsph_out)
+        forces_of::<true>(&Pairs::new::<true>(prm, f, &[]), cells, acc, xsph_out)
     } else {
-        forces_of::<false>(prm, cells, f, acc, xsph_out)
+        forces_of::<false>(&Pairs::new::<false>(prm, f, &[]), cells, acc, xsph_out)
     }
 }
 
 fn forces_of<const TWO_PHASE: bool>(
-    prm: &Params,
+    pairs: &Pairs,
     cells: &CellList,
-    f: &Fields,
     acc: &mut [Vec2],
     xsph_out: &mut [Vec2],
 ) {
+    let (prm, f) = (pairs.prm, pairs.f);
     let s2 = prm.kernel.support().powi(2);
-    let g = prm.gravity;
-    let use_xsph = prm.xsph_eps > 0.0;
-    let mirror = prm.mirror.as_ref();
-    let riemann = TWO_PHASE && prm.air.is_some_and(|a| a.riemann);
-
     acc.par_iter_mut()
         .zip(xsph_out.par_iter_mut())
         .enumerate()
         .for_each(|(a, (acc_a, xsph_a))| {
-            let ka = f.kind[a];
-            if !ka.is_fluid() {
+            if !f.kind[a].is_fluid() {
                 *acc_a = Vec2::zeros();
                 *xsph_a = Vec2::zeros();
                 return;
             }
-            let (pa, va, rho_a, p_a) = (f.pos[a], f.vel[a], f.rho[a], f.p[a]);
-            let inv_rho_a = f.inv_rho[a];
             let mut acc = Vec2::zeros();
             let mut xs = Vec2::zeros();
-            cells.for_each_neighbour(f.pos, &pa, s2, mirror, |b, r_ab, r2, m| {
+            cells.for_each_neighbour(f.pos, &f.pos[a], s2, pairs.mirror, |b, r_ab, r2, m| {
                 if b == a && !m {
                     return;
                 }
                 let (w, fk) = prm.kernel.w_f(r2.sqrt());
                 let grad = r_ab * fk;
-                let (m_b, rho_b, kb) = (f.mass[b], f.rho[b], f.kind[b]);
-                let fluid_b = kb.is_fluid();
-
-                let p_b = if TWO_PHASE && ka == Kind::Air && !fluid_b {
-                    f.p_air[b]
-                } else {
-                    f.p[b]
-                };
-                acc += if riemann && fluid_b && kb != ka {
-                    let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
-                    pressure::interface(m_b, p_a, p_b, rho_a, rho_b, z_a, z_b, &grad)
-                } else {
-                    pressure::pressure(m_b, p_a, p_b, inv_rho_a * f.inv_rho[b], &grad)
-                };
-
-                // Viscosity: fluid pairs, and walls only when no-slip (ghost velocity).
-                if fluid_b {
-                    let vv = va - seen(&f.vel[b], m, mirror);
-                    acc += viscous::<TWO_PHASE>(prm, ka, kb, m_b, rho_a, rho_b, &r_ab, &vv, &grad);
-                    if use_xsph && kb == ka {
-                        xs -= xsph::xsph(m_b, rho_a, rho_b, &vv, w);
-                    }
-                } else if !prm.slips(kb, &f.pos[b]) {
-                    let vv = va - seen(&f.ghost[b], m, mirror);
-                    acc += viscous::<TWO_PHASE>(prm, ka, ka, m_b, rho_a, rho_b, &r_ab, &vv, &grad);
-                }
+                let (da, dxs) = pairs.momentum::<TWO_PHASE>(a, b, &r_ab, m, w, &grad);
+                acc += da;
+                xs += dxs;
             });
-            *acc_a = acc + g;
+            *acc_a = acc + prm.gravity;
             *xsph_a = xs * prm.xsph_eps;
         });
 }
 
-/// Per-phase constants of density diffusion: delta h c0, rho0, gamma, rho0 / B.
+/// Per-phase constants of density diffusion: delta h c0, and the hydrostatic
+/// density difference of the Fourtakas form.
 #[derive(Clone, Copy)]
 struct Diffusivity {
     delta_h_c0: f64,
-    rho0: f64,
-    gamma: f64,
-    rho0_over_b: f64,
+    hydrostatic: diffusion::Hydrostatic,
 }
 
 impl Diffusivity {
     fn of(prm: &Params, eos: &Tait) -> Self {
         Diffusivity {
             delta_h_c0: prm.delta * prm.h * eos.c0,
-            rho0: eos.rho0,
-            gamma: eos.gamma,
-            rho0_over_b: eos.rho0 / eos.b,
+            hydrostatic: diffusion::Hydrostatic::new(eos.rho0, eos.gamma, eos.rho0 / eos.b),
         }
     }
 }
@@ -205,91 +339,86 @@ pub fn density_rate(
     drho: &mut [f64],
 ) {
     if prm.air.is_some() {
-        density_rate_of::<true>(prm, cells, f, grad_rho, drho)
+        let pairs = Pairs::new::<true>(prm, f, grad_rho);
+        drho.par_iter_mut()
+            .enumerate()
+            .for_each(|(a, d)| *d = pairs.density_sum::<true>(cells, a));
     } else {
-        density_rate_of::<false>(prm, cells, f, grad_rho, drho)
+        let pairs = Pairs::new::<false>(prm, f, grad_rho);
+        drho.par_iter_mut()
+            .enumerate()
+            .for_each(|(a, d)| *d = pairs.density_sum::<false>(cells, a));
     }
 }
 
-fn density_rate_of<const TWO_PHASE: bool>(
+/// The one-pass form of both passes, for the Verlet scheme (`solver`): the
+/// momentum, XSPH and density sums of each particle at one state, from one
+/// loop over its neighbours (one kernel evaluation per pair instead of two).
+pub fn forces_and_density(
     prm: &Params,
     cells: &CellList,
     f: &Fields,
     grad_rho: &[Vec2],
+    acc: &mut [Vec2],
+    xsph_out: &mut [Vec2],
     drho: &mut [f64],
 ) {
-    let s2 = prm.kernel.support().powi(2);
-    let eta2 = prm.eta2;
-    let g = prm.gravity;
-    let water = Diffusivity::of(prm, &prm.eos);
-    let air = prm.air.map(|a| Diffusivity::of(prm, &a.eos));
-    let riemann = TWO_PHASE && prm.air.is_some_and(|a| a.riemann);
-    let dbc = prm.wall_model == WallModel::Dbc;
-    let mirror = prm.mirror.as_ref();
+    if prm.air.is_some() {
+        fused_of::<true>(
+            &Pairs::new::<true>(prm, f, grad_rho),
+            cells,
+            acc,
+            xsph_out,
+            drho,
+        )
+    } else {
+        fused_of::<false>(
+            &Pairs::new::<false>(prm, f, grad_rho),
+            cells,
+            acc,
+            xsph_out,
+            drho,
+        )
+    }
+}
 
-    drho.par_iter_mut().enumerate().for_each(|(a, drho_a)| {
-        let ka = f.kind[a];
-        let fluid_a = ka.is_fluid();
-        if !fluid_a && !dbc {
-            *drho_a = 0.0;
-            return;
-        }
-        let d = match (TWO_PHASE, ka, air) {
-            (true, Kind::Air, Some(d)) => d,
-            _ => water,
-        };
-        let (pa, va, rho_a) = (f.pos[a], f.vel[a], f.rho[a]);
-        let mut dr = 0.0;
-        cells.for_each_neighbour(f.pos, &pa, s2, mirror, |b, r_ab, r2, m| {
-            let kb = f.kind[b];
-            let fluid_b = kb.is_fluid();
-            if (b == a && !m) || (!fluid_a && !fluid_b) {
+fn fused_of<const TWO_PHASE: bool>(
+    pairs: &Pairs,
+    cells: &CellList,
+    acc: &mut [Vec2],
+    xsph_out: &mut [Vec2],
+    drho: &mut [f64],
+) {
+    let (prm, f) = (pairs.prm, pairs.f);
+    let s2 = prm.kernel.support().powi(2);
+    acc.par_iter_mut()
+        .zip(xsph_out.par_iter_mut())
+        .zip(drho.par_iter_mut())
+        .enumerate()
+        .for_each(|(a, ((acc_a, xsph_a), drho_a))| {
+            if !f.kind[a].is_fluid() {
+                *acc_a = Vec2::zeros();
+                *xsph_a = Vec2::zeros();
+                *drho_a = pairs.density_sum::<TWO_PHASE>(cells, a);
                 return;
             }
-            let grad = r_ab * prm.kernel.f(r2.sqrt());
-            let (m_b, rho_b) = (f.mass[b], f.rho[b]);
-            let v_ab = va - seen(&f.vel[b], m, mirror);
-            dr += if riemann && fluid_a && fluid_b && kb != ka {
-                let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
-                continuity::continuity_interface(rho_a, m_b, rho_b, z_a, z_b, &v_ab, &grad)
-            } else if TWO_PHASE {
-                continuity::continuity_volume(rho_a, m_b, rho_b, &v_ab, &grad)
-            } else {
-                continuity::continuity(m_b, &v_ab, &grad)
-            };
-            if fluid_a && kb == ka {
-                let dhc = d.delta_h_c0;
-                match prm.diffusion {
-                    DensityDiffusion::None => {}
-                    DensityDiffusion::Molteni => {
-                        dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, m_b, &r_ab, &grad, eta2);
-                    }
-                    DensityDiffusion::Fourtakas => {
-                        let rho_h = diffusion::hydrostatic_difference(
-                            d.rho0,
-                            d.gamma,
-                            d.rho0_over_b,
-                            g.dot(&r_ab),
-                        );
-                        dr += diffusion::molteni(dhc, rho_a, rho_b, rho_h, m_b, &r_ab, &grad, eta2);
-                    }
-                    DensityDiffusion::Antuono => {
-                        let g_b = seen(&grad_rho[b], m, mirror);
-                        dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, m_b, &r_ab, &grad, eta2);
-                        dr += diffusion::antuono_correction(
-                            dhc,
-                            &grad_rho[a],
-                            &g_b,
-                            m_b,
-                            rho_b,
-                            &grad,
-                        );
-                    }
+            let d = pairs.diffusivity::<TWO_PHASE>(a);
+            let (mut acc, mut xs, mut dr) = (Vec2::zeros(), Vec2::zeros(), 0.0);
+            cells.for_each_neighbour(f.pos, &f.pos[a], s2, pairs.mirror, |b, r_ab, r2, m| {
+                if b == a && !m {
+                    return;
                 }
-            }
+                let (w, fk) = prm.kernel.w_f(r2.sqrt());
+                let grad = r_ab * fk;
+                let (da, dxs) = pairs.momentum::<TWO_PHASE>(a, b, &r_ab, m, w, &grad);
+                acc += da;
+                xs += dxs;
+                dr += pairs.density::<TWO_PHASE>(&d, a, b, &r_ab, m, &grad);
+            });
+            *acc_a = acc + prm.gravity;
+            *xsph_a = xs * prm.xsph_eps;
+            *drho_a = dr;
         });
-        *drho_a = dr;
-    });
 }
 
 /// Renormalised density gradients of the fluid (Antuono et al. 2010), over
@@ -309,7 +438,8 @@ pub fn density_gradients(prm: &Params, cells: &CellList, f: &Fields, out: &mut [
                 return;
             }
             let grad = r_ab * prm.kernel.f(r2.sqrt());
-            let (dm, dg) = diffusion::gradient_pair(f.rho[a], f.rho[b], f.mass[b], &r_ab, &grad);
+            let rho = f.rho_diffused;
+            let (dm, dg) = diffusion::gradient_pair(rho[a], rho[b], f.mass[b], &r_ab, &grad);
             for q in 0..4 {
                 mat[q] += dm[q];
             }

@@ -1,6 +1,6 @@
 //! The resolved numerical parameters of a run, derived once from the case.
 
-use crate::config::{Case, DensityDiffusion, WallModel, WallSlip};
+use crate::config::{Case, DensityDiffusion, Scheme, WallModel, WallSlip};
 use crate::eos::Tait;
 use crate::kernel::Kernel;
 use crate::particles::{Kind, Vec2};
@@ -24,6 +24,9 @@ pub struct Params {
     pub cfl: f64,
     pub cfl_force: f64,
     pub cfl_visc: f64,
+    pub scheme: Scheme,
+    /// Verlet: one step in this many is an Euler step.
+    pub verlet_euler_every: u64,
     /// Expected fastest flow speed (used for c0 and the low-c0 warning).
     pub max_speed: f64,
     /// Damping zones (empty: none).
@@ -232,6 +235,8 @@ impl Params {
             cfl: case.time.cfl,
             cfl_force: case.time.cfl_force,
             cfl_visc: case.time.cfl_visc,
+            scheme: case.time.scheme,
+            verlet_euler_every: case.time.verlet_euler_every,
             max_speed: case.max_speed(),
             damping: crate::damping::zones(case),
             water_top: case.water_top(),

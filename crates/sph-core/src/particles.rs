@@ -50,6 +50,10 @@ pub struct Particles {
     /// Running mean of each particle's velocity, kept only when a damping
     /// zone relaxes towards it (`damping.rs`); else empty.
     pub vmean: Vec<Vec2>,
+    /// Velocity and density one step back, the second leapfrog chain of the
+    /// Verlet scheme (`solver`); else empty.
+    pub vel_prev: Vec<Vec2>,
+    pub rho_prev: Vec<f64>,
 }
 
 impl Particles {
@@ -85,6 +89,8 @@ impl Particles {
         self.drho.shrink_to_fit();
         self.xsph.shrink_to_fit();
         self.vmean.shrink_to_fit();
+        self.vel_prev.shrink_to_fit();
+        self.rho_prev.shrink_to_fit();
     }
 
     /// Heap bytes held by the arrays.
@@ -99,6 +105,8 @@ impl Particles {
             + vec_bytes(&self.drho)
             + vec_bytes(&self.xsph)
             + vec_bytes(&self.vmean)
+            + vec_bytes(&self.vel_prev)
+            + vec_bytes(&self.rho_prev)
     }
 
     pub fn count(&self, kind: Kind) -> usize {
@@ -120,6 +128,10 @@ impl Particles {
         gather(&mut self.xsph, order, &mut scratch.v0);
         if !self.vmean.is_empty() {
             gather(&mut self.vmean, order, &mut scratch.v0);
+        }
+        if !self.vel_prev.is_empty() {
+            gather(&mut self.vel_prev, order, &mut scratch.v0);
+            gather(&mut self.rho_prev, order, &mut scratch.s0);
         }
         gather(&mut self.rho, order, &mut scratch.s0);
         gather(&mut self.mass, order, &mut scratch.s0);

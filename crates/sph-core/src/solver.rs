@@ -13,10 +13,19 @@
 //! at most cfl |v| h / (2 c0) << h in between, so at most pairs at the very edge
 //! of the support (where W and grad W vanish to third order) can be missed.
 //! The step dt is chosen from the state at n (see `timestep`).
+//!
+//! `time.scheme = "verlet"` takes one neighbour pass per step instead, the
+//! leapfrog of DualSPHysics (Crespo et al. 2015, CPC 187:204), with all
+//! derivatives from one fused pass at the state n:
+//!     x^{n+1} = x^n + dt (v^n + xsph) + dt^2/2 a^n
+//!     v^{n+1} = v^{n-1} + (dt_{n-1} + dt) a^n,   rho^{n+1} = rho^{n-1} + (dt_{n-1} + dt) D^n
+//! Velocity and density each hop over the other's chain, so the acoustic pair is
+//! centred; the two chains (even and odd steps) would drift apart, so one step
+//! in `time.verlet_euler_every` is an Euler step, v^{n+1} = v^n + dt a^n.
 
 use crate::body::RigidBody;
 use crate::cells::CellList;
-use crate::config::{Case, CaseError, DensityDiffusion, WallModel};
+use crate::config::{Case, CaseError, DensityDiffusion, Scheme, WallModel};
 use crate::diagnostics::{self, Instability};
 use crate::interaction::{self, Fields};
 use crate::params::Params;
@@ -33,6 +42,8 @@ pub struct Simulation {
     pub step: u64,
     /// The step the next call to [`Simulation::step`] takes.
     pub dt: f64,
+    /// The step before (the Verlet scheme's leapfrog spans it and `dt`).
+    dt_prev: f64,
     pub limits: StepLimits,
     /// Pressure of each particle (sorted order, as `particles`).
     pub pressure: Vec<f64>,
@@ -81,6 +92,10 @@ impl Simulation {
         if crate::damping::mean_time(&params.damping).is_some() {
             particles.vmean = particles.vel.clone();
         }
+        if params.scheme == Scheme::Verlet {
+            particles.vel_prev = particles.vel.clone();
+            particles.rho_prev = particles.rho.clone();
+        }
         particles.shrink_to_fit();
         let n = particles.len();
         let mut sim = Simulation {
@@ -89,6 +104,7 @@ impl Simulation {
             time: 0.0,
             step: 0,
             dt: 0.0,
+            dt_prev: 0.0,
             limits: StepLimits::default(),
             pressure: vec![0.0; n],
             inv_rho: vec![0.0; n],
@@ -106,7 +122,9 @@ impl Simulation {
         };
         // Initial derivatives: the momentum pass sorts and gives |a| for the first dt.
         sim.momentum_pass();
-        sim.density_pass();
+        if sim.params.scheme == Scheme::Symplectic {
+            sim.density_pass();
+        }
         sim.update_dt();
         sim
     }
@@ -205,6 +223,11 @@ impl Simulation {
             pos: &pt.pos,
             vel: &pt.vel,
             rho: &pt.rho,
+            rho_diffused: if pt.rho_prev.is_empty() {
+                &pt.rho
+            } else {
+                &pt.rho_prev
+            },
             inv_rho: &self.inv_rho,
             p: &self.pressure,
             p_air: if self.p_air.is_empty() {
@@ -216,7 +239,26 @@ impl Simulation {
             kind: &pt.kind,
             ghost: &self.ghost,
         };
-        interaction::forces(prm, &self.cells, &fields, &mut pt.acc, &mut pt.xsph);
+        match prm.scheme {
+            Scheme::Symplectic => {
+                interaction::forces(prm, &self.cells, &fields, &mut pt.acc, &mut pt.xsph)
+            }
+            Scheme::Verlet => {
+                if prm.diffusion == DensityDiffusion::Antuono {
+                    self.grad_rho.resize(pt.len(), Vec2::zeros());
+                    interaction::density_gradients(prm, &self.cells, &fields, &mut self.grad_rho);
+                }
+                interaction::forces_and_density(
+                    prm,
+                    &self.cells,
+                    &fields,
+                    &self.grad_rho,
+                    &mut pt.acc,
+                    &mut pt.xsph,
+                    &mut pt.drho,
+                );
+            }
+        }
         if prm.air.is_some_and(|a| a.sigma > 0.0) {
             self.normal.resize(pt.len(), Vec2::zeros());
             interaction::surface_tension(prm, &self.cells, &fields, &mut self.normal, &mut pt.acc);
@@ -257,6 +299,11 @@ impl Simulation {
             pos: &pt.pos,
             vel: &pt.vel,
             rho: &pt.rho,
+            rho_diffused: if pt.rho_prev.is_empty() {
+                &pt.rho
+            } else {
+                &pt.rho_prev
+            },
             inv_rho: &self.inv_rho,
             p: &self.pressure,
             p_air: if self.p_air.is_empty() {
@@ -350,6 +397,27 @@ impl Simulation {
 
     /// Advance one step of size `self.dt`, then choose the next step.
     pub fn step(&mut self) -> Result<(), Instability> {
+        match self.params.scheme {
+            Scheme::Symplectic => self.step_symplectic()?,
+            Scheme::Verlet => self.step_verlet()?,
+        }
+        self.step += 1;
+        self.check(self.step, self.time)?;
+        self.dt_prev = self.dt;
+        self.update_dt();
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(Instability {
+                quantity: format!("time step collapsed to {:e} s", self.dt),
+                step: self.step,
+                time: self.time,
+                count: 0,
+                offenders: vec![],
+            });
+        }
+        Ok(())
+    }
+
+    fn step_symplectic(&mut self) -> Result<(), Instability> {
         let dt = self.dt;
         let half = 0.5 * dt;
         let t0 = self.time;
@@ -387,19 +455,85 @@ impl Simulation {
             prm.rho_ref(k, x)
         });
         self.time += dt;
+        Ok(())
+    }
 
-        self.step += 1;
-        self.check(self.step, self.time)?;
-        self.update_dt();
-        if !(self.dt.is_finite() && self.dt > 0.0) {
-            return Err(Instability {
-                quantity: format!("time step collapsed to {:e} s", self.dt),
-                step: self.step,
-                time: self.time,
-                count: 0,
-                offenders: vec![],
+    /// One Verlet step from the derivatives at n (the pass at the end of the
+    /// last step), then the fused pass at n+1.
+    fn step_verlet(&mut self) -> Result<(), Instability> {
+        let (dt, t0) = (self.dt, self.time);
+        let euler = self.step % self.params.verlet_euler_every == 0;
+        let span = if euler { dt } else { self.dt_prev + dt };
+        let dbc = self.params.wall_model == WallModel::Dbc;
+        let moved = self.body.as_mut().map(|b| {
+            // A free body: symplectic Euler with the water's load at n; a
+            // prescribed one moves at its mid-step velocity.
+            b.kick(
+                self.body_force,
+                self.body_moment,
+                self.params.gravity,
+                t0,
+                dt,
+            );
+            b.prescribe(t0 + 0.5 * dt);
+            b.drift(dt)
+        });
+        let pt = &mut self.particles;
+        pt.pos
+            .par_iter_mut()
+            .zip(pt.vel.par_iter_mut())
+            .zip(pt.vel_prev.par_iter_mut())
+            .zip(pt.acc.par_iter().zip(pt.xsph.par_iter()))
+            .zip(pt.kind.par_iter())
+            .for_each(|((((x, v), v_prev), (a, xs)), k)| match k {
+                Kind::Fluid | Kind::Air => {
+                    *x += (*v + xs) * dt + a * (0.5 * dt * dt);
+                    let v_new = if euler {
+                        *v + a * dt
+                    } else {
+                        *v_prev + a * span
+                    };
+                    *v_prev = std::mem::replace(v, v_new);
+                }
+                Kind::Body => *x = moved.expect("body particles need a body").apply(x),
+                Kind::Wall => {}
             });
+        pt.rho
+            .par_iter_mut()
+            .zip(pt.rho_prev.par_iter_mut())
+            .zip(pt.drho.par_iter())
+            .zip(pt.kind.par_iter())
+            .for_each(|(((rho, rho_prev), dr), k)| {
+                if k.is_fluid() || dbc {
+                    let rho_new = if euler {
+                        *rho + dr * dt
+                    } else {
+                        *rho_prev + dr * span
+                    };
+                    *rho_prev = std::mem::replace(rho, rho_new);
+                }
+            });
+        if let Some(m) = self.params.mirror {
+            pt.pos
+                .par_iter_mut()
+                .zip(pt.vel.par_iter_mut().zip(pt.vel_prev.par_iter_mut()))
+                .zip(pt.kind.par_iter())
+                .for_each(|((x, (v, v_prev)), k)| {
+                    if k.is_fluid() && x.x < m.x0 {
+                        *x = m.image(x);
+                        *v = m.image_vel(v);
+                        *v_prev = m.image_vel(v_prev);
+                    }
+                });
         }
+        self.check(self.step + 1, t0 + dt)?;
+        self.set_body_motion(t0 + dt);
+        let prm = &self.params;
+        crate::damping::apply(&prm.damping, &mut self.particles, dt, &|k, x| {
+            prm.rho_ref(k, x)
+        });
+        self.time += dt;
+        self.momentum_pass();
         Ok(())
     }
 
@@ -521,7 +655,9 @@ impl Simulation {
     /// on the current cell list.
     pub fn bench_interactions(&mut self) {
         self.momentum_terms();
-        self.density_pass();
+        if self.params.scheme == Scheme::Symplectic {
+            self.density_pass();
+        }
     }
 
     /// The floor of any pass over neighbours: the same gather loop over the
@@ -568,6 +704,8 @@ pub struct State {
     pub time: f64,
     pub step: u64,
     pub dt: f64,
+    /// The step before (Verlet).
+    pub dt_prev: f64,
     pub limits: StepLimits,
     pub particles: Particles,
     /// Mid-step pressure of the last momentum pass (walls: wall-model value).
@@ -600,10 +738,13 @@ impl Simulation {
         q.drho.clone_from(&p.drho);
         q.xsph.clone_from(&p.xsph);
         q.vmean.clone_from(&p.vmean);
+        q.vel_prev.clone_from(&p.vel_prev);
+        q.rho_prev.clone_from(&p.rho_prev);
         s.pressure.clone_from(&self.pressure);
         s.time = self.time;
         s.step = self.step;
         s.dt = self.dt;
+        s.dt_prev = self.dt_prev;
         s.limits = self.limits;
         s.body = self.body.as_ref().map(|b| (b.keel, b.theta, b.kin));
         s.body_force = self.body_force;
@@ -625,6 +766,11 @@ impl Simulation {
                 "the saved state and the case disagree on the damping zones' running mean".into(),
             );
         }
+        if s.particles.vel_prev.len() != self.particles.vel_prev.len()
+            || s.particles.rho_prev.len() != self.particles.rho_prev.len()
+        {
+            return Err("the saved state and the case disagree on time.scheme".into());
+        }
         for k in [Kind::Fluid, Kind::Wall, Kind::Body, Kind::Air] {
             if s.particles.count(k) != self.particles.count(k) {
                 return Err(format!(
@@ -644,6 +790,7 @@ impl Simulation {
         self.time = s.time;
         self.step = s.step;
         self.dt = s.dt;
+        self.dt_prev = s.dt_prev;
         self.limits = s.limits;
         self.particles = s.particles;
         self.pressure = s.pressure;

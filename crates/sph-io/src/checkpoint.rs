@@ -94,7 +94,7 @@ fn write_file(path: &Path, c: &Checkpoint) -> hdf5::Result<()> {
         .write_scalar(&case)?;
     put_f64s(&f, "time", &[s.time])?;
     f.new_attr::<u64>().create("step")?.write_scalar(&s.step)?;
-    put_f64s(&f, "dt", &[s.dt])?;
+    put_f64s(&f, "dt", &[s.dt, s.dt_prev])?;
     let l = s.limits;
     put_f64s(&f, "limits", &[l.acoustic, l.force, l.viscous])?;
     if let Some((keel, theta, k)) = s.body {
@@ -141,6 +141,14 @@ fn write_file(path: &Path, c: &Checkpoint) -> hdf5::Result<()> {
         f.new_dataset_builder()
             .with_data(&flat(&p.vmean))
             .create("velocity_mean")?;
+    }
+    if !p.vel_prev.is_empty() {
+        f.new_dataset_builder()
+            .with_data(&flat(&p.vel_prev))
+            .create("velocity_prev")?;
+        f.new_dataset_builder()
+            .with_data(p.rho_prev.as_slice())
+            .create("density_prev")?;
     }
     for (name, v) in [
         ("density", &p.rho),
@@ -212,6 +220,7 @@ fn read_file(path: &Path, files: &[&str]) -> hdf5::Result<Checkpoint> {
             _ => Err(hdf5::Error::from(format!("particle kind {k}"))),
         })
         .collect::<hdf5::Result<Vec<Kind>>>()?;
+    let members = f.member_names()?;
     let particles = Particles {
         pos: v2("position")?,
         vel: v2("velocity")?,
@@ -222,8 +231,18 @@ fn read_file(path: &Path, files: &[&str]) -> hdf5::Result<Checkpoint> {
         acc: v2("acceleration")?,
         drho: v1("drho")?,
         xsph: v2("xsph")?,
-        vmean: if f.member_names()?.iter().any(|m| m == "velocity_mean") {
+        vmean: if members.iter().any(|m| m == "velocity_mean") {
             v2("velocity_mean")?
+        } else {
+            Vec::new()
+        },
+        vel_prev: if members.iter().any(|m| m == "velocity_prev") {
+            v2("velocity_prev")?
+        } else {
+            Vec::new()
+        },
+        rho_prev: if members.iter().any(|m| m == "density_prev") {
+            v1("density_prev")?
         } else {
             Vec::new()
         },
@@ -247,10 +266,12 @@ fn read_file(path: &Path, files: &[&str]) -> hdf5::Result<Checkpoint> {
         Err(_) => None,
     };
     let load = get_f64s(&f, "body_load")?;
+    let dts = get_f64s(&f, "dt")?;
     let state = State {
         time: get_f64s(&f, "time")?[0],
         step: f.attr("step")?.read_scalar()?,
-        dt: get_f64s(&f, "dt")?[0],
+        dt: dts[0],
+        dt_prev: dts.get(1).copied().unwrap_or(0.0),
         limits: StepLimits {
             acoustic: lim[0],
             force: lim[1],

@@ -32,20 +32,45 @@ pub fn molteni(
 
 /// Hydrostatic density difference rho^H_a - rho^H_b for the Fourtakas form, from the
 /// Tait law with pressure rho0 g_depth: with g pointing down, a lower particle is denser.
-/// `g_dot_rab` = g . (r_a - r_b); `rho0_over_b` = rho0 / B.
-#[inline(always)]
-pub fn hydrostatic_difference(rho0: f64, gamma: f64, rho0_over_b: f64, g_dot_rab: f64) -> f64 {
-    // Hydrostatics: p_a - p_b = rho0 g . r_ab; Tait inverted about rho0:
-    // rho0 [(1 + e)^(1/gamma) - 1], e = rho0 g . r_ab / B.
-    let e = rho0_over_b * g_dot_rab;
-    if e.abs() < 1e-3 {
-        // Within a kernel support e is of order g 2h / c0^2 ~ 1e-5: the binomial
-        // series to e^3 is exact to 1e-12 of the term, and spares a pow per pair
-        // (pow was a fifth of the dam break's step).
+/// Hydrostatics gives p_a - p_b = rho0 g . r_ab, and the Tait law inverted about
+/// rho0 gives rho0 [(1 + e)^(1/gamma) - 1], e = rho0 g . r_ab / B.
+#[derive(Debug, Clone, Copy)]
+pub struct Hydrostatic {
+    rho0: f64,
+    rho0_over_b: f64,
+    gamma: f64,
+    /// Coefficients of the binomial series of (1 + e)^k - 1, k = 1/gamma:
+    /// k e + k(k-1)/2 e^2 + k(k-1)(k-2)/6 e^3, computed once (two divisions per
+    /// pair were a tenth of the pair's time).
+    c: [f64; 3],
+}
+
+impl Hydrostatic {
+    /// `rho0_over_b` = rho0 / B of the Tait law.
+    pub fn new(rho0: f64, gamma: f64, rho0_over_b: f64) -> Self {
         let k = 1.0 / gamma;
-        rho0 * e * k * (1.0 + e * (k - 1.0) * (0.5 + e * (k - 2.0) / 6.0))
-    } else {
-        rho0 * ((1.0 + e).max(1e-6).powf(1.0 / gamma) - 1.0)
+        let c2 = k * (k - 1.0) / 2.0;
+        Hydrostatic {
+            rho0,
+            rho0_over_b,
+            gamma,
+            c: [k, c2, c2 * (k - 2.0) / 3.0],
+        }
+    }
+
+    /// rho^H_a - rho^H_b for `g_dot_rab` = g . (r_a - r_b).
+    #[inline(always)]
+    pub fn difference(&self, g_dot_rab: f64) -> f64 {
+        let e = self.rho0_over_b * g_dot_rab;
+        if e.abs() < 1e-3 {
+            // Within a kernel support e is of order g 2h / c0^2 ~ 1e-5: the series
+            // to e^3 is exact to 1e-12 of the term, and spares a pow per pair
+            // (pow was a fifth of the dam break's step).
+            let c = &self.c;
+            self.rho0 * e * (c[0] + e * (c[1] + e * c[2]))
+        } else {
+            self.rho0 * ((1.0 + e).max(1e-6).powf(1.0 / self.gamma) - 1.0)
+        }
     }
 }
 
@@ -114,7 +139,7 @@ mod tests {
         for e in [1e-7f64, -3e-6, 2e-5, -1e-4, 5e-4, -9.9e-4] {
             // expm1/ln_1p: free of the cancellation in pow(1 + e) - 1.
             let exact = rho0 * (e.ln_1p() / gamma).exp_m1();
-            let series = hydrostatic_difference(rho0, gamma, 1.0, e);
+            let series = Hydrostatic::new(rho0, gamma, 1.0).difference(e);
             assert!(
                 (series / exact - 1.0).abs() < 1e-9,
                 "e = {e}: {series} vs {exact}"
@@ -123,7 +148,7 @@ mod tests {
         // Beyond the series' range the pow form is used.
         let e: f64 = 0.5;
         let exact = rho0 * ((1.0 + e).powf(1.0 / gamma) - 1.0);
-        assert_eq!(hydrostatic_difference(rho0, gamma, 1.0, e), exact);
+        assert_eq!(Hydrostatic::new(rho0, gamma, 1.0).difference(e), exact);
     }
 
     #[test]
