@@ -391,8 +391,8 @@ fn results_do_not_depend_on_the_thread_count() {
         common::load("dam_break.toml", &["resolution.dx=0.05"]),
         300,
     )];
-    // The Verlet scheme too: the dam break, and the wedge (body, symmetry
-    // plane, damping zones).
+    // The Verlet scheme too: the dam break, the wedge (body, symmetry plane,
+    // damping zones) and the free drop (a free body).
     cases.push((
         "dam_break.toml, dx 0.05, verlet".to_string(),
         common::load(
@@ -406,6 +406,11 @@ fn results_do_not_depend_on_the_thread_count() {
         common::load("wedge.toml", &["time.scheme=verlet"]),
         40,
     ));
+    cases.push((
+        "wedge_drop.toml, verlet".to_string(),
+        common::load("wedge_drop.toml", &["time.scheme=verlet"]),
+        40,
+    ));
     for entry in std::fs::read_dir(common::root().join("cases")).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") {
@@ -413,7 +418,7 @@ fn results_do_not_depend_on_the_thread_count() {
             cases.push((name.clone(), common::load(&name, &[]), 40));
         }
     }
-    assert!(cases.len() >= 9, "{} cases", cases.len());
+    assert!(cases.len() >= 10, "{} cases", cases.len());
     for (name, case, steps) in &cases {
         let a = run(1, case, *steps);
         assert!(a.0.time > 0.0);

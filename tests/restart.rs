@@ -180,7 +180,8 @@ fn a_resumed_wedge_entry_is_bit_identical() {
 
 /// The Verlet scheme carries a second leapfrog chain (v and rho one step back)
 /// and the previous step: resuming restores both, across the scheme's Euler
-/// steps (every 40th), with and without a body, a symmetry plane and zones.
+/// steps (every 40th), with and without a body (prescribed and free), a
+/// symmetry plane and zones.
 #[test]
 fn a_resumed_verlet_run_is_bit_identical() {
     let case = common::load(
@@ -204,6 +205,17 @@ fn a_resumed_verlet_run_is_bit_identical() {
         ],
     );
     stop_and_resume("restart_wedge_verlet", &case, 53);
+    let case = common::load(
+        "wedge_drop.toml",
+        &[
+            "resolution.dx=0.02",
+            "sea.width=1.0",
+            "sea.depth=0.5",
+            "time.end=0.004",
+            "time.scheme=verlet",
+        ],
+    );
+    stop_and_resume("restart_drop_verlet", &case, 41);
 }
 
 #[test]

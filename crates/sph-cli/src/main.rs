@@ -261,7 +261,7 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
         steps,
         (case.end_time() / case.frame_interval()).round() as usize + 1
     );
-    let bytes = parts.len() * scene::BYTES_PER_PARTICLE;
+    let bytes = parts.len() * scene::bytes_per_particle(&case);
     println!(
         "memory      about {:.1} MB in the solver",
         bytes as f64 / 1e6

@@ -416,7 +416,7 @@ pub enum Scheme {
     #[default]
     Symplectic,
     /// The leapfrog of Verlet (1967) as in DualSPHysics (Crespo et al. 2015):
-    /// v^{n+1} = v^{n-1} + 2 dt a^n from one neighbour pass per step.
+    /// v^{n+1} = v^{n-1} + (dt_{n-1} + dt_n) a^n from one neighbour pass per step.
     Verlet,
 }
 

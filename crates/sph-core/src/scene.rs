@@ -213,8 +213,18 @@ fn near_body(faces: &[crate::body::Face], p: &Vec2, margin: f64) -> bool {
 /// the pressure and 1 / rho (16), the wall states (40) and ghost velocities (16), and the
 /// neighbour search (sort key 8, cell 4, order 4, cell starts about 8 for
 /// two cells per particle). `Simulation::heap_bytes` measures it: 214 for the
-/// wedge, 224 for the dam break's mostly empty tank.
+/// wedge, 224 for the dam break's mostly empty tank. [`bytes_per_particle`]
+/// adds what a case switches on.
 pub const BYTES_PER_PARTICLE: usize = 4 * 16 + 3 * 8 + 1 + 4 + 29 + 16 + 40 + 16 + 8 + 4 + 4 + 8;
+
+/// Bytes per particle for this case: the base, plus the running mean of zones
+/// that relax to it (16) and the Verlet scheme's second chain (v and rho: 24).
+pub fn bytes_per_particle(case: &Case) -> usize {
+    use crate::config::{RelaxTo, Scheme};
+    let mean = case.damping.iter().any(|z| z.relax_to == RelaxTo::Mean);
+    let verlet = case.time.scheme == Scheme::Verlet;
+    BYTES_PER_PARTICLE + if mean { 16 } else { 0 } + if verlet { 24 } else { 0 }
+}
 
 /// Pressure and velocity perturbation of an initial Gaussian pulse at a point.
 fn pulse(p: &crate::config::Pulse, at: &Vec2, eos: &crate::eos::Tait) -> (f64, Vec2) {
@@ -241,14 +251,20 @@ mod tests {
     #[test]
     fn memory_estimate_matches_the_solver() {
         let text = include_str!("../../../cases/dam_break.toml");
-        let mut case: crate::Case = toml::from_str(text).unwrap();
-        case.resolution.dx = 0.02;
-        let sim = crate::Simulation::new(&case).unwrap();
-        let per = sim.heap_bytes() as f64 / sim.particles.len() as f64;
-        let est = super::BYTES_PER_PARTICLE as f64;
-        assert!(
-            (per / est - 1.0).abs() < 0.1,
-            "measured {per:.0} B, estimate {est} B"
-        );
+        for scheme in [
+            crate::config::Scheme::Symplectic,
+            crate::config::Scheme::Verlet,
+        ] {
+            let mut case: crate::Case = toml::from_str(text).unwrap();
+            case.resolution.dx = 0.02;
+            case.time.scheme = scheme;
+            let sim = crate::Simulation::new(&case).unwrap();
+            let per = sim.heap_bytes() as f64 / sim.particles.len() as f64;
+            let est = super::bytes_per_particle(&case) as f64;
+            assert!(
+                (per / est - 1.0).abs() < 0.1,
+                "{scheme:?}: measured {per:.0} B, estimate {est} B"
+            );
+        }
     }
 }

@@ -465,9 +465,13 @@ impl Simulation {
         let euler = self.step % self.params.verlet_euler_every == 0;
         let span = if euler { dt } else { self.dt_prev + dt };
         let dbc = self.params.wall_model == WallModel::Dbc;
+        let half = 0.5 * dt;
         let moved = self.body.as_mut().map(|b| {
-            // A free body: symplectic Euler with the water's load at n; a
-            // prescribed one moves at its mid-step velocity.
+            // Drift, kick with the water's load at n, drift: a free body moves
+            // by dt v^n + dt^2/2 a^n, as the fluid does; a prescribed one (no
+            // kick) by the trapezoid of its velocities at n and n+1.
+            b.prescribe(t0);
+            let first = b.drift(half);
             b.kick(
                 self.body_force,
                 self.body_moment,
@@ -475,8 +479,8 @@ impl Simulation {
                 t0,
                 dt,
             );
-            b.prescribe(t0 + 0.5 * dt);
-            b.drift(dt)
+            b.prescribe(t0 + dt);
+            (first, b.drift(half))
         });
         let pt = &mut self.particles;
         pt.pos
@@ -495,7 +499,10 @@ impl Simulation {
                     };
                     *v_prev = std::mem::replace(v, v_new);
                 }
-                Kind::Body => *x = moved.expect("body particles need a body").apply(x),
+                Kind::Body => {
+                    let (first, second) = moved.expect("body particles need a body");
+                    *x = second.apply(&first.apply(x));
+                }
                 Kind::Wall => {}
             });
         pt.rho

@@ -216,7 +216,7 @@ pub fn check_memory(case: &Case, available: Option<u64>) -> Result<(), RunError>
         return Ok(());
     };
     let n = case.estimated_particles();
-    let need = n * sph_core::scene::BYTES_PER_PARTICLE as f64;
+    let need = n * sph_core::scene::bytes_per_particle(case) as f64;
     if need > avail as f64 {
         return Err(RunError::Case(sph_core::CaseError::new(
             "resolution.dx",

@@ -312,7 +312,7 @@ fn check<'py>(
     // Frames at every interval before the end, plus the initial and the final one.
     d.set_item("frames", (end / interval - 1e-9).ceil() as usize + 1)?;
     d.set_item("steps_estimate", end / sim.dt)?;
-    d.set_item("memory_bytes", n * scene::BYTES_PER_PARTICLE)?;
+    d.set_item("memory_bytes", n * scene::bytes_per_particle(&case))?;
     Ok(d)
 }
 
