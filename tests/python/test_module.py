@@ -111,6 +111,15 @@ def test_overrides_as_list_match_dict(tmp_path):
     assert info_dict == info_list
 
 
+def test_check_reports_the_time_scheme_and_its_memory():
+    plain = sph.check(DAM_BREAK, SHORT)
+    verlet = sph.check(DAM_BREAK, {**SHORT, "time.scheme": "verlet"})
+    assert plain["scheme"] == "symplectic"
+    assert verlet["scheme"] == "verlet"
+    # The Verlet scheme keeps v and rho one step back: 24 bytes per particle.
+    assert verlet["memory_bytes"] - plain["memory_bytes"] == 24 * plain["particles"]
+
+
 def test_existing_run_needs_overwrite(short_run):
     with pytest.raises(FileExistsError, match="overwrite=True"):
         sph.run(DAM_BREAK, short_run.path, overrides=SHORT)

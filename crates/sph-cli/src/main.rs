@@ -201,6 +201,15 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
     );
     println!("physics     alpha {}, nu {}, xsph eps {}, density diffusion {:?} (delta {}), walls {:?} {:?}",
         prm.alpha, prm.nu, prm.xsph_eps, prm.diffusion, prm.delta, prm.wall_model, prm.wall_slip);
+    match prm.scheme {
+        sph_core::config::Scheme::Symplectic => {
+            println!("time        symplectic scheme (two neighbour passes per step)")
+        }
+        sph_core::config::Scheme::Verlet => println!(
+            "time        Verlet scheme (one fused pass per step), an Euler step every {}",
+            prm.verlet_euler_every
+        ),
+    }
     if let (Some(a), Some(c)) = (&prm.air, &case.air) {
         println!(
             "air         rho0 {} kg/m^3, gamma {}, c0 {:.3} m/s{}, nu {} m^2/s, layer {} m{}, {} region(s); \

@@ -264,8 +264,8 @@ fn run<'py>(
 /// "description", "warnings" (settings likely to spoil the result), "particles",
 /// "fluid_particles" (water), "wall_particles", "body_particles", "air_particles",
 /// "air_c0" (None single-phase), "dx", "h", "h_over_dx",
-/// "c0", "max_speed", "dt" (the first time step) and "dt_limits" (acoustic, force,
-/// viscous), "end", "frame_interval", "frames", "steps_estimate" and
+/// "c0", "max_speed", "scheme" ("symplectic" or "verlet"), "dt" (the first time
+/// step) and "dt_limits" (acoustic, force, viscous), "end", "frame_interval", "frames", "steps_estimate" and
 /// "memory_bytes" (solver memory, approximate).
 #[pyfunction]
 #[pyo3(signature = (case_path, overrides=None))]
@@ -301,6 +301,13 @@ fn check<'py>(
     d.set_item("h_over_dx", case.resolution.h_over_dx)?;
     d.set_item("c0", prm.eos.c0)?;
     d.set_item("max_speed", prm.max_speed)?;
+    d.set_item(
+        "scheme",
+        match prm.scheme {
+            sph_core::config::Scheme::Symplectic => "symplectic",
+            sph_core::config::Scheme::Verlet => "verlet",
+        },
+    )?;
     d.set_item("dt", sim.dt)?;
     let limits = PyDict::new(py);
     limits.set_item("acoustic", sim.limits.acoustic)?;

@@ -53,6 +53,7 @@ class CheckResult(TypedDict):
     h_over_dx: float
     c0: float
     max_speed: float
+    scheme: str
     dt: float
     dt_limits: DtLimits
     end: float
