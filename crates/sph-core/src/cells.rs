@@ -34,6 +34,24 @@ impl Mirror {
     }
 }
 
+/// What a neighbour loop does with each pair: `visit(b, r, r^2, mirrored)` with
+/// r = x - x_b (or x minus the image of x_b). Any closure is a visitor. The
+/// interaction passes implement it on a struct of their sums, with
+/// `#[inline(always)]`: the loop calls its visitor from two sites (the real
+/// rows, then the image rows), and the compiler declined to inline a closure
+/// as large as the pair terms at both, calling it per pair with its sums in
+/// memory (10 % of the interaction passes' time).
+pub trait Visit {
+    fn visit(&mut self, b: usize, r: Vec2, r2: f64, mirrored: bool);
+}
+
+impl<F: FnMut(usize, Vec2, f64, bool)> Visit for F {
+    #[inline(always)]
+    fn visit(&mut self, b: usize, r: Vec2, r2: f64, mirrored: bool) {
+        self(b, r, r2, mirrored)
+    }
+}
+
 /// Cells per support radius: the stencil is (2 SPAN + 1)^2 cells.
 pub const SPAN: usize = 2;
 
@@ -160,14 +178,28 @@ impl CellList {
         x: &Vec2,
         s2: f64,
         mirror: Option<&Mirror>,
-        mut f: impl FnMut(usize, Vec2, f64, bool),
+        f: impl FnMut(usize, Vec2, f64, bool),
     ) {
+        self.visit_neighbours(pos, x, s2, mirror, f);
+    }
+
+    /// [`Self::for_each_neighbour`] with any visitor, handed back with
+    /// whatever it summed.
+    #[inline]
+    pub fn visit_neighbours<V: Visit>(
+        &self,
+        pos: &[Vec2],
+        x: &Vec2,
+        s2: f64,
+        mirror: Option<&Mirror>,
+        mut f: V,
+    ) -> V {
         for range in self.neighbour_ranges_of_point(x) {
             for b in range {
                 let r = x - pos[b];
                 let r2 = r.norm_squared();
                 if r2 < s2 {
-                    f(b, r, r2, false);
+                    f.visit(b, r, r2, false);
                 }
             }
         }
@@ -180,12 +212,13 @@ impl CellList {
                         let r = x - m.image(&pos[b]);
                         let r2 = r.norm_squared();
                         if r2 < s2 {
-                            f(b, r, r2, true);
+                            f.visit(b, r, r2, true);
                         }
                     }
                 }
             }
         }
+        f
     }
 
     pub fn heap_bytes(&self) -> usize {

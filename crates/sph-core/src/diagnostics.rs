@@ -124,6 +124,25 @@ pub fn check_state(
     step: u64,
     time: f64,
 ) -> Result<(), Instability> {
+    // The common case first: one inlined pass that only asks whether any
+    // particle fails a check (the three reports below, each a filtered collect
+    // through a dynamic call per particle, run twice a step, drew 3.5 % of a
+    // profile of the dam break; now under 0.3 %); only then are the offenders
+    // gathered and named.
+    let (water, air) = (band(Kind::Fluid), band(Kind::Air));
+    let fails = |i: usize| {
+        let k = p.kind[i];
+        let finite = p.pos[i].iter().all(|x| x.is_finite())
+            && p.vel[i].iter().all(|x| x.is_finite())
+            && p.rho[i].is_finite();
+        let (rho0, lo, hi) = if k == Kind::Air { air } else { water };
+        !finite
+            || (k.is_fluid()
+                && (!(lo..=hi).contains(&(p.rho[i] / rho0)) || !bounds.contains(&p.pos[i])))
+    };
+    if !(0..p.len()).into_par_iter().any(fails) {
+        return Ok(());
+    }
     let report =
         |quantity: &str, bad: &(dyn Fn(usize) -> Option<f64> + Sync)| -> Result<(), Instability> {
             let (count, offenders) = offenders(p, bad);

@@ -18,7 +18,7 @@
 //! density diffusion and XSPH act only between particles of one phase (across
 //! the interface they would smear the thousandfold density jump).
 
-use crate::cells::{CellList, Mirror};
+use crate::cells::{CellList, Mirror, Visit};
 use crate::config::{DensityDiffusion, WallModel};
 use crate::eos::Tait;
 use crate::params::Params;
@@ -134,8 +134,9 @@ impl<'a> Pairs<'a> {
     }
 
     /// Momentum (pressure and viscosity) and XSPH terms of fluid particle a
-    /// from one neighbour b, with W and grad W of the pair. Returned, not added
-    /// into references: the sums then stay in registers.
+    /// from one neighbour b at distance r (W is evaluated only for XSPH), with
+    /// grad W of the pair. Returned, not added into references: the sums then
+    /// stay in registers.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn momentum<const TWO_PHASE: bool>(
@@ -144,7 +145,7 @@ impl<'a> Pairs<'a> {
         b: usize,
         r_ab: &Vec2,
         m: bool,
-        w: f64,
+        r: f64,
         grad: &Vec2,
     ) -> (Vec2, Vec2) {
         let (prm, f, mirror) = (self.prm, self.f, self.mirror);
@@ -170,7 +171,7 @@ impl<'a> Pairs<'a> {
             let vv = va - seen(&f.vel[b], m, mirror);
             acc += viscous::<TWO_PHASE>(prm, ka, kb, m_b, rho_a, rho_b, r_ab, &vv, grad);
             if self.use_xsph && kb == ka {
-                xs = -xsph::xsph(m_b, rho_a, rho_b, &vv, w);
+                xs = -xsph::xsph(m_b, rho_a, rho_b, &vv, prm.kernel.w(r));
             }
         } else if !prm.slips(kb, &f.pos[b]) {
             let vv = va - seen(&f.ghost[b], m, mirror);
@@ -180,7 +181,8 @@ impl<'a> Pairs<'a> {
     }
 
     /// Continuity and density diffusion of particle a (fluid, or a DBC wall)
-    /// from one neighbour b; `d` is the diffusivity of a's phase.
+    /// from one neighbour b; `d` is the diffusivity of a's phase, `fk` the
+    /// kernel's F(r) (grad = F r_ab).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn density<const TWO_PHASE: bool>(
@@ -190,6 +192,7 @@ impl<'a> Pairs<'a> {
         b: usize,
         r_ab: &Vec2,
         m: bool,
+        fk: f64,
         grad: &Vec2,
     ) -> f64 {
         let (prm, f, mirror) = (self.prm, self.f, self.mirror);
@@ -206,28 +209,24 @@ impl<'a> Pairs<'a> {
             continuity::continuity(m_b, &v_ab, grad)
         };
         if fluid_a && kb == ka {
-            let (dhc, eta2) = (d.delta_h_c0, prm.eta2);
+            let dhc = d.delta_h_c0;
             let (rho_a, rho_b) = (f.rho_diffused[a], f.rho_diffused[b]);
+            // V_b F(r) = V_b r_ab . grad W / r^2, with no division per pair.
+            let vf = m_b * f.inv_rho[b] * fk;
             match prm.diffusion {
                 DensityDiffusion::None => {}
                 DensityDiffusion::Molteni => {
-                    dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, m_b, r_ab, grad, eta2);
+                    dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, vf);
                 }
                 DensityDiffusion::Fourtakas => {
                     let rho_h = d.hydrostatic.difference(prm.gravity.dot(r_ab));
-                    dr += diffusion::molteni(dhc, rho_a, rho_b, rho_h, m_b, r_ab, grad, eta2);
+                    dr += diffusion::molteni(dhc, rho_a, rho_b, rho_h, vf);
                 }
                 DensityDiffusion::Antuono => {
                     let g_b = seen(&self.grad_rho[b], m, mirror);
-                    dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, m_b, r_ab, grad, eta2);
-                    dr += diffusion::antuono_correction(
-                        dhc,
-                        &self.grad_rho[a],
-                        &g_b,
-                        m_b,
-                        rho_b,
-                        grad,
-                    );
+                    dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, vf);
+                    let v_b = m_b * f.inv_rho[b];
+                    dr += diffusion::antuono_correction(dhc, &self.grad_rho[a], &g_b, v_b, grad);
                 }
             }
         }
@@ -249,17 +248,93 @@ impl<'a> Pairs<'a> {
         if !fluid_a && !self.dbc {
             return 0.0;
         }
-        let d = self.diffusivity::<TWO_PHASE>(a);
+        let sums = DensitySum::<TWO_PHASE> {
+            pairs: self,
+            a,
+            fluid_a,
+            d: self.diffusivity::<TWO_PHASE>(a),
+            dr: 0.0,
+        };
         let s2 = self.prm.kernel.support().powi(2);
-        let mut dr = 0.0;
-        cells.for_each_neighbour(f.pos, &f.pos[a], s2, self.mirror, |b, r_ab, r2, m| {
-            if (b == a && !m) || (!fluid_a && !f.kind[b].is_fluid()) {
-                return;
-            }
-            let grad = r_ab * self.prm.kernel.f(r2.sqrt());
-            dr += self.density::<TWO_PHASE>(&d, a, b, &r_ab, m, &grad);
-        });
-        dr
+        cells
+            .visit_neighbours(f.pos, &f.pos[a], s2, self.mirror, sums)
+            .dr
+    }
+
+    /// The sums of fluid particle a over its neighbours: acceleration
+    /// (pressure, viscosity, gravity), XSPH velocity, and with DENSITY also the
+    /// density rate, from the same kernel evaluation (the Verlet scheme's one
+    /// pass; else 0).
+    #[inline(always)]
+    fn fluid_sums<const TWO_PHASE: bool, const DENSITY: bool>(
+        &self,
+        cells: &CellList,
+        a: usize,
+    ) -> (Vec2, Vec2, f64) {
+        let (prm, f) = (self.prm, self.f);
+        let sums = FluidSums::<TWO_PHASE, DENSITY> {
+            pairs: self,
+            a,
+            d: self.diffusivity::<TWO_PHASE>(a),
+            acc: Vec2::zeros(),
+            xs: Vec2::zeros(),
+            dr: 0.0,
+        };
+        let s2 = prm.kernel.support().powi(2);
+        let s = cells.visit_neighbours(f.pos, &f.pos[a], s2, self.mirror, sums);
+        (s.acc + prm.gravity, s.xs * prm.xsph_eps, s.dr)
+    }
+}
+
+/// The running sums of [`Pairs::fluid_sums`], as a neighbour visitor whose
+/// pair terms are always inlined into the neighbour loop (`cells::Visit`).
+struct FluidSums<'p, 'a, const TWO_PHASE: bool, const DENSITY: bool> {
+    pairs: &'p Pairs<'a>,
+    a: usize,
+    d: Diffusivity,
+    acc: Vec2,
+    xs: Vec2,
+    dr: f64,
+}
+
+impl<const TWO_PHASE: bool, const DENSITY: bool> Visit for FluidSums<'_, '_, TWO_PHASE, DENSITY> {
+    #[inline(always)]
+    fn visit(&mut self, b: usize, r_ab: Vec2, r2: f64, m: bool) {
+        let (pairs, a) = (self.pairs, self.a);
+        if b == a && !m {
+            return;
+        }
+        let r = r2.sqrt();
+        let fk = pairs.prm.kernel.f(r);
+        let grad = r_ab * fk;
+        let (da, dxs) = pairs.momentum::<TWO_PHASE>(a, b, &r_ab, m, r, &grad);
+        self.acc += da;
+        self.xs += dxs;
+        if DENSITY {
+            self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, fk, &grad);
+        }
+    }
+}
+
+/// The running sum of [`Pairs::density_sum`], as a neighbour visitor.
+struct DensitySum<'p, 'a, const TWO_PHASE: bool> {
+    pairs: &'p Pairs<'a>,
+    a: usize,
+    fluid_a: bool,
+    d: Diffusivity,
+    dr: f64,
+}
+
+impl<const TWO_PHASE: bool> Visit for DensitySum<'_, '_, TWO_PHASE> {
+    #[inline(always)]
+    fn visit(&mut self, b: usize, r_ab: Vec2, r2: f64, m: bool) {
+        let (pairs, a) = (self.pairs, self.a);
+        if (b == a && !m) || (!self.fluid_a && !pairs.f.kind[b].is_fluid()) {
+            return;
+        }
+        let fk = pairs.prm.kernel.f(r2.sqrt());
+        let grad = r_ab * fk;
+        self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, fk, &grad);
     }
 }
 
@@ -282,31 +357,17 @@ fn forces_of<const TWO_PHASE: bool>(
     acc: &mut [Vec2],
     xsph_out: &mut [Vec2],
 ) {
-    let (prm, f) = (pairs.prm, pairs.f);
-    let s2 = prm.kernel.support().powi(2);
+    let f = pairs.f;
     acc.par_iter_mut()
         .zip(xsph_out.par_iter_mut())
         .enumerate()
         .for_each(|(a, (acc_a, xsph_a))| {
-            if !f.kind[a].is_fluid() {
-                *acc_a = Vec2::zeros();
-                *xsph_a = Vec2::zeros();
-                return;
-            }
-            let mut acc = Vec2::zeros();
-            let mut xs = Vec2::zeros();
-            cells.for_each_neighbour(f.pos, &f.pos[a], s2, pairs.mirror, |b, r_ab, r2, m| {
-                if b == a && !m {
-                    return;
-                }
-                let (w, fk) = prm.kernel.w_f(r2.sqrt());
-                let grad = r_ab * fk;
-                let (da, dxs) = pairs.momentum::<TWO_PHASE>(a, b, &r_ab, m, w, &grad);
-                acc += da;
-                xs += dxs;
-            });
-            *acc_a = acc + prm.gravity;
-            *xsph_a = xs * prm.xsph_eps;
+            (*acc_a, *xsph_a) = if f.kind[a].is_fluid() {
+                let (acc, xs, _) = pairs.fluid_sums::<TWO_PHASE, false>(cells, a);
+                (acc, xs)
+            } else {
+                (Vec2::zeros(), Vec2::zeros())
+            };
         });
 }
 
@@ -389,35 +450,18 @@ fn fused_of<const TWO_PHASE: bool>(
     xsph_out: &mut [Vec2],
     drho: &mut [f64],
 ) {
-    let (prm, f) = (pairs.prm, pairs.f);
-    let s2 = prm.kernel.support().powi(2);
+    let f = pairs.f;
     acc.par_iter_mut()
         .zip(xsph_out.par_iter_mut())
         .zip(drho.par_iter_mut())
         .enumerate()
         .for_each(|(a, ((acc_a, xsph_a), drho_a))| {
-            if !f.kind[a].is_fluid() {
-                *acc_a = Vec2::zeros();
-                *xsph_a = Vec2::zeros();
-                *drho_a = pairs.density_sum::<TWO_PHASE>(cells, a);
-                return;
-            }
-            let d = pairs.diffusivity::<TWO_PHASE>(a);
-            let (mut acc, mut xs, mut dr) = (Vec2::zeros(), Vec2::zeros(), 0.0);
-            cells.for_each_neighbour(f.pos, &f.pos[a], s2, pairs.mirror, |b, r_ab, r2, m| {
-                if b == a && !m {
-                    return;
-                }
-                let (w, fk) = prm.kernel.w_f(r2.sqrt());
-                let grad = r_ab * fk;
-                let (da, dxs) = pairs.momentum::<TWO_PHASE>(a, b, &r_ab, m, w, &grad);
-                acc += da;
-                xs += dxs;
-                dr += pairs.density::<TWO_PHASE>(&d, a, b, &r_ab, m, &grad);
-            });
-            *acc_a = acc + prm.gravity;
-            *xsph_a = xs * prm.xsph_eps;
-            *drho_a = dr;
+            (*acc_a, *xsph_a, *drho_a) = if f.kind[a].is_fluid() {
+                pairs.fluid_sums::<TWO_PHASE, true>(cells, a)
+            } else {
+                let dr = pairs.density_sum::<TWO_PHASE>(cells, a);
+                (Vec2::zeros(), Vec2::zeros(), dr)
+            };
         });
 }
 

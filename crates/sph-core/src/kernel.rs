@@ -102,12 +102,6 @@ impl Kernel {
             }
         }
     }
-
-    /// W(r) and F(r) together (one evaluation of q).
-    #[inline]
-    pub fn w_f(&self, r: f64) -> (f64, f64) {
-        (self.w(r), self.f(r))
-    }
 }
 
 #[cfg(test)]
