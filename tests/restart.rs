@@ -149,33 +149,51 @@ fn stop_and_resume(name: &str, case: &sph_core::Case, stop_at: u64) {
     assert_same_outputs(&whole, &parts);
 }
 
+/// The short runs that the resume tests stop and continue: a case file with
+/// the overrides that make it small, plus `extra`.
+fn short(file: &str, small: &[&str], extra: &[&str]) -> sph_core::Case {
+    common::load(file, &[small, extra].concat())
+}
+
+fn dam_break(extra: &[&str]) -> sph_core::Case {
+    let small = [
+        "resolution.dx=0.05",
+        "time.end=0.2",
+        "output.frame_interval=0.05",
+    ];
+    short("dam_break.toml", &small, extra)
+}
+
+fn wedge(extra: &[&str]) -> sph_core::Case {
+    let small = [
+        "resolution.dx=0.01",
+        "sea.width=0.8",
+        "sea.depth=0.4",
+        "time.end=0.004",
+    ];
+    short("wedge.toml", &small, extra)
+}
+
+fn free_drop(extra: &[&str]) -> sph_core::Case {
+    let small = [
+        "resolution.dx=0.02",
+        "sea.width=1.0",
+        "sea.depth=0.5",
+        "time.end=0.004",
+    ];
+    short("wedge_drop.toml", &small, extra)
+}
+
 #[test]
 fn a_resumed_dam_break_is_bit_identical() {
-    let case = common::load(
-        "dam_break.toml",
-        &[
-            "resolution.dx=0.05",
-            "time.end=0.2",
-            "output.frame_interval=0.05",
-            "output.probes=[[1.0, 0.1]]",
-        ],
-    );
     // Stop between two frames, with series rows pending.
+    let case = dam_break(&["output.probes=[[1.0, 0.1]]"]);
     stop_and_resume("restart_db", &case, 37);
 }
 
 #[test]
 fn a_resumed_wedge_entry_is_bit_identical() {
-    let case = common::load(
-        "wedge.toml",
-        &[
-            "resolution.dx=0.01",
-            "sea.width=0.8",
-            "sea.depth=0.4",
-            "time.end=0.004",
-        ],
-    );
-    stop_and_resume("restart_wedge", &case, 53);
+    stop_and_resume("restart_wedge", &wedge(&[]), 53);
 }
 
 /// The Verlet scheme carries a second leapfrog chain (v and rho one step back)
@@ -184,52 +202,15 @@ fn a_resumed_wedge_entry_is_bit_identical() {
 /// symmetry plane and zones.
 #[test]
 fn a_resumed_verlet_run_is_bit_identical() {
-    let case = common::load(
-        "dam_break.toml",
-        &[
-            "resolution.dx=0.05",
-            "time.end=0.2",
-            "output.frame_interval=0.05",
-            "time.scheme=verlet",
-        ],
-    );
-    stop_and_resume("restart_db_verlet", &case, 39);
-    let case = common::load(
-        "wedge.toml",
-        &[
-            "resolution.dx=0.01",
-            "sea.width=0.8",
-            "sea.depth=0.4",
-            "time.end=0.004",
-            "time.scheme=verlet",
-        ],
-    );
-    stop_and_resume("restart_wedge_verlet", &case, 53);
-    let case = common::load(
-        "wedge_drop.toml",
-        &[
-            "resolution.dx=0.02",
-            "sea.width=1.0",
-            "sea.depth=0.5",
-            "time.end=0.004",
-            "time.scheme=verlet",
-        ],
-    );
-    stop_and_resume("restart_drop_verlet", &case, 41);
+    let verlet = ["time.scheme=verlet"];
+    stop_and_resume("restart_db_verlet", &dam_break(&verlet), 39);
+    stop_and_resume("restart_wedge_verlet", &wedge(&verlet), 53);
+    stop_and_resume("restart_drop_verlet", &free_drop(&verlet), 41);
 }
 
 #[test]
 fn a_resumed_free_drop_is_bit_identical() {
-    let case = common::load(
-        "wedge_drop.toml",
-        &[
-            "resolution.dx=0.02",
-            "sea.width=1.0",
-            "sea.depth=0.5",
-            "time.end=0.004",
-        ],
-    );
-    stop_and_resume("restart_drop", &case, 41);
+    stop_and_resume("restart_drop", &free_drop(&[]), 41);
 }
 
 #[test]

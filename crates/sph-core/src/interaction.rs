@@ -181,8 +181,7 @@ impl<'a> Pairs<'a> {
     }
 
     /// Continuity and density diffusion of particle a (fluid, or a DBC wall)
-    /// from one neighbour b; `d` is the diffusivity of a's phase, `fk` the
-    /// kernel's F(r) (grad = F r_ab).
+    /// from one neighbour b; `d` is the diffusivity of a's phase.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn density<const TWO_PHASE: bool>(
@@ -192,7 +191,6 @@ impl<'a> Pairs<'a> {
         b: usize,
         r_ab: &Vec2,
         m: bool,
-        fk: f64,
         grad: &Vec2,
     ) -> f64 {
         let (prm, f, mirror) = (self.prm, self.f, self.mirror);
@@ -209,24 +207,28 @@ impl<'a> Pairs<'a> {
             continuity::continuity(m_b, &v_ab, grad)
         };
         if fluid_a && kb == ka {
-            let dhc = d.delta_h_c0;
+            let (dhc, eta2) = (d.delta_h_c0, prm.eta2);
             let (rho_a, rho_b) = (f.rho_diffused[a], f.rho_diffused[b]);
-            // V_b F(r) = V_b r_ab . grad W / r^2, with no division per pair.
-            let vf = m_b * f.inv_rho[b] * fk;
             match prm.diffusion {
                 DensityDiffusion::None => {}
                 DensityDiffusion::Molteni => {
-                    dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, vf);
+                    dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, m_b, r_ab, grad, eta2);
                 }
                 DensityDiffusion::Fourtakas => {
                     let rho_h = d.hydrostatic.difference(prm.gravity.dot(r_ab));
-                    dr += diffusion::molteni(dhc, rho_a, rho_b, rho_h, vf);
+                    dr += diffusion::molteni(dhc, rho_a, rho_b, rho_h, m_b, r_ab, grad, eta2);
                 }
                 DensityDiffusion::Antuono => {
                     let g_b = seen(&self.grad_rho[b], m, mirror);
-                    dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, vf);
-                    let v_b = m_b * f.inv_rho[b];
-                    dr += diffusion::antuono_correction(dhc, &self.grad_rho[a], &g_b, v_b, grad);
+                    dr += diffusion::molteni(dhc, rho_a, rho_b, 0.0, m_b, r_ab, grad, eta2);
+                    dr += diffusion::antuono_correction(
+                        dhc,
+                        &self.grad_rho[a],
+                        &g_b,
+                        m_b,
+                        rho_b,
+                        grad,
+                    );
                 }
             }
         }
@@ -311,7 +313,7 @@ impl<const TWO_PHASE: bool, const DENSITY: bool> Visit for FluidSums<'_, '_, TWO
         self.acc += da;
         self.xs += dxs;
         if DENSITY {
-            self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, fk, &grad);
+            self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, &grad);
         }
     }
 }
@@ -332,9 +334,8 @@ impl<const TWO_PHASE: bool> Visit for DensitySum<'_, '_, TWO_PHASE> {
         if (b == a && !m) || (!self.fluid_a && !pairs.f.kind[b].is_fluid()) {
             return;
         }
-        let fk = pairs.prm.kernel.f(r2.sqrt());
-        let grad = r_ab * fk;
-        self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, fk, &grad);
+        let grad = r_ab * pairs.prm.kernel.f(r2.sqrt());
+        self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, &grad);
     }
 }
 

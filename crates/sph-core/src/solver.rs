@@ -361,22 +361,40 @@ impl Simulation {
                 Kind::Body => *x = moved.expect("body particles need a body").apply(x),
                 Kind::Wall => {}
             });
-        // A symmetry plane reflects the fluid that crosses it: the particle
-        // takes the place of its image, which was entering from the other side
-        // (at a free surface, where the pressure is near zero, nothing else
-        // stops a splash from crossing).
-        if let Some(m) = self.params.mirror {
-            pt.pos
-                .par_iter_mut()
-                .zip(pt.vel.par_iter_mut())
-                .zip(pt.kind.par_iter())
-                .for_each(|((x, v), k)| {
-                    if k.is_fluid() && x.x < m.x0 {
-                        *x = m.image(x);
-                        *v = m.image_vel(v);
-                    }
-                });
-        }
+        self.reflect_at_plane();
+    }
+
+    /// A symmetry plane reflects the fluid that crosses it: the particle takes
+    /// the place of its image, which was entering from the other side (at a
+    /// free surface, where the pressure is near zero, nothing else stops a
+    /// splash from crossing). The Verlet chain's older velocity (empty in the
+    /// symplectic scheme) is reflected with it.
+    fn reflect_at_plane(&mut self) {
+        let Some(m) = self.params.mirror else {
+            return;
+        };
+        let pt = &mut self.particles;
+        let crossed = |x: &Vec2, k: &Kind| k.is_fluid() && x.x < m.x0;
+        // The older velocity first, while the positions still tell who crossed.
+        pt.vel_prev
+            .par_iter_mut()
+            .zip(pt.pos.par_iter())
+            .zip(pt.kind.par_iter())
+            .for_each(|((v, x), k)| {
+                if crossed(x, k) {
+                    *v = m.image_vel(v);
+                }
+            });
+        pt.pos
+            .par_iter_mut()
+            .zip(pt.vel.par_iter_mut())
+            .zip(pt.kind.par_iter())
+            .for_each(|((x, v), k)| {
+                if crossed(x, k) {
+                    *x = m.image(x);
+                    *v = m.image_vel(v);
+                }
+            });
     }
 
     fn check(&self, step: u64, time: f64) -> Result<(), Instability> {
@@ -520,19 +538,7 @@ impl Simulation {
                     *rho_prev = std::mem::replace(rho, rho_new);
                 }
             });
-        if let Some(m) = self.params.mirror {
-            pt.pos
-                .par_iter_mut()
-                .zip(pt.vel.par_iter_mut().zip(pt.vel_prev.par_iter_mut()))
-                .zip(pt.kind.par_iter())
-                .for_each(|((x, (v, v_prev)), k)| {
-                    if k.is_fluid() && x.x < m.x0 {
-                        *x = m.image(x);
-                        *v = m.image_vel(v);
-                        *v_prev = m.image_vel(v_prev);
-                    }
-                });
-        }
+        self.reflect_at_plane();
         self.check(self.step + 1, t0 + dt)?;
         self.set_body_motion(t0 + dt);
         let prm = &self.params;

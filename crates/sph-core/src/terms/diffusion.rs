@@ -1,6 +1,6 @@
 //! Density diffusion (delta-SPH), added to the continuity equation:
 //!     d rho_a/dt += delta h c0 sum_b psi_ab . grad_a W_ab V_b,   V_b = m_b / rho_b
-//! Molteni & Colagrossi (2009): psi_ab = 2 (rho_a - rho_b) r_ab / r^2.
+//! Molteni & Colagrossi (2009): psi_ab = 2 (rho_a - rho_b) r_ab / (r^2 + eta^2).
 //! Fourtakas et al. (2019) subtract the hydrostatic density difference
 //!     rho^H_ab = rho0 [(1 + rho0 g.r_ab / B)^(1/gamma) - 1]
 //! so that a still, stratified column is an equilibrium of the term.
@@ -14,15 +14,20 @@
 use crate::particles::Vec2;
 
 /// Molteni & Colagrossi pair term; `drho_h` is the hydrostatic part to remove
-/// (0 for the plain form): rho_a - rho_b - drho_h. `vf` = V_b F(r), the
-/// neighbour's volume times the kernel's grad W = F r_ab: psi_ab . grad W V_b
-/// = 2 (rho_a - rho_b) r_ab . r_ab F V_b / r^2 = 2 (rho_a - rho_b) F V_b. F is
-/// finite at r = 0 for both kernels, so the usual guard r^2 + eta^2 in the
-/// denominator is not needed, and the term takes no division per pair
-/// (dividing by r^2 + eta^2 was the density pass's slowest instruction).
+/// (0 for the plain form): rho_a - rho_b - drho_h.
 #[inline]
-pub fn molteni(delta_h_c0: f64, rho_a: f64, rho_b: f64, drho_h: f64, vf: f64) -> f64 {
-    2.0 * delta_h_c0 * (rho_a - rho_b - drho_h) * vf
+pub fn molteni(
+    delta_h_c0: f64,
+    rho_a: f64,
+    rho_b: f64,
+    drho_h: f64,
+    m_b: f64,
+    r_ab: &Vec2,
+    grad: &Vec2,
+    eta2: f64,
+) -> f64 {
+    let r2 = r_ab.norm_squared();
+    2.0 * delta_h_c0 * (rho_a - rho_b - drho_h) * r_ab.dot(grad) * m_b / ((r2 + eta2) * rho_b)
 }
 
 /// Hydrostatic density difference rho^H_a - rho^H_b for the Fourtakas form, from the
@@ -69,11 +74,17 @@ impl Hydrostatic {
     }
 }
 
-/// The Antuono correction of one pair: -(g_a + g_b) . grad_a W_ab V_b, times
-/// delta h c0, with `v_b` = V_b.
+/// The Antuono correction of one pair: -(g_a + g_b) . grad_a W_ab V_b, times delta h c0.
 #[inline]
-pub fn antuono_correction(delta_h_c0: f64, g_a: &Vec2, g_b: &Vec2, v_b: f64, grad: &Vec2) -> f64 {
-    -delta_h_c0 * (g_a + g_b).dot(grad) * v_b
+pub fn antuono_correction(
+    delta_h_c0: f64,
+    g_a: &Vec2,
+    g_b: &Vec2,
+    m_b: f64,
+    rho_b: f64,
+    grad: &Vec2,
+) -> f64 {
+    -delta_h_c0 * (g_a + g_b).dot(grad) * (m_b / rho_b)
 }
 
 /// One pair's contributions to the renormalisation matrix sum_b (r_b - r_a) (x) grad W V_b
