@@ -149,51 +149,44 @@ fn stop_and_resume(name: &str, case: &sph_core::Case, stop_at: u64) {
     assert_same_outputs(&whole, &parts);
 }
 
-/// The short runs that the resume tests stop and continue: a case file with
-/// the overrides that make it small, plus `extra`.
+/// The short runs that the resume tests stop and continue: a case file, the
+/// overrides that make it small, and `extra`.
 fn short(file: &str, small: &[&str], extra: &[&str]) -> sph_core::Case {
     common::load(file, &[small, extra].concat())
 }
 
-fn dam_break(extra: &[&str]) -> sph_core::Case {
-    let small = [
-        "resolution.dx=0.05",
-        "time.end=0.2",
-        "output.frame_interval=0.05",
-    ];
-    short("dam_break.toml", &small, extra)
-}
-
-fn wedge(extra: &[&str]) -> sph_core::Case {
-    let small = [
-        "resolution.dx=0.01",
-        "sea.width=0.8",
-        "sea.depth=0.4",
-        "time.end=0.004",
-    ];
-    short("wedge.toml", &small, extra)
-}
-
-fn free_drop(extra: &[&str]) -> sph_core::Case {
-    let small = [
-        "resolution.dx=0.02",
-        "sea.width=1.0",
-        "sea.depth=0.5",
-        "time.end=0.004",
-    ];
-    short("wedge_drop.toml", &small, extra)
-}
+const DAM_BREAK: [&str; 3] = [
+    "resolution.dx=0.05",
+    "time.end=0.2",
+    "output.frame_interval=0.05",
+];
+const WEDGE: [&str; 4] = [
+    "resolution.dx=0.01",
+    "sea.width=0.8",
+    "sea.depth=0.4",
+    "time.end=0.004",
+];
+const FREE_DROP: [&str; 4] = [
+    "resolution.dx=0.02",
+    "sea.width=1.0",
+    "sea.depth=0.5",
+    "time.end=0.004",
+];
 
 #[test]
 fn a_resumed_dam_break_is_bit_identical() {
     // Stop between two frames, with series rows pending.
-    let case = dam_break(&["output.probes=[[1.0, 0.1]]"]);
+    let case = short(
+        "dam_break.toml",
+        &DAM_BREAK,
+        &["output.probes=[[1.0, 0.1]]"],
+    );
     stop_and_resume("restart_db", &case, 37);
 }
 
 #[test]
 fn a_resumed_wedge_entry_is_bit_identical() {
-    stop_and_resume("restart_wedge", &wedge(&[]), 53);
+    stop_and_resume("restart_wedge", &short("wedge.toml", &WEDGE, &[]), 53);
 }
 
 /// The Verlet scheme carries a second leapfrog chain (v and rho one step back)
@@ -203,14 +196,18 @@ fn a_resumed_wedge_entry_is_bit_identical() {
 #[test]
 fn a_resumed_verlet_run_is_bit_identical() {
     let verlet = ["time.scheme=verlet"];
-    stop_and_resume("restart_db_verlet", &dam_break(&verlet), 39);
-    stop_and_resume("restart_wedge_verlet", &wedge(&verlet), 53);
-    stop_and_resume("restart_drop_verlet", &free_drop(&verlet), 41);
+    let case = short("dam_break.toml", &DAM_BREAK, &verlet);
+    stop_and_resume("restart_db_verlet", &case, 39);
+    let case = short("wedge.toml", &WEDGE, &verlet);
+    stop_and_resume("restart_wedge_verlet", &case, 53);
+    let case = short("wedge_drop.toml", &FREE_DROP, &verlet);
+    stop_and_resume("restart_drop_verlet", &case, 41);
 }
 
 #[test]
 fn a_resumed_free_drop_is_bit_identical() {
-    stop_and_resume("restart_drop", &free_drop(&[]), 41);
+    let case = short("wedge_drop.toml", &FREE_DROP, &[]);
+    stop_and_resume("restart_drop", &case, 41);
 }
 
 #[test]

@@ -40,7 +40,8 @@ impl Mirror {
 /// `#[inline(always)]`: the loop calls its visitor from two sites (the real
 /// rows, then the image rows), and the compiler declined to inline a closure
 /// as large as the pair terms at both, calling it per pair with its sums in
-/// memory (10 % of the interaction passes' time).
+/// memory (inlined, the dam break's interaction passes take 0.75 of that time
+/// with the default scheme and 0.84 with Verlet).
 pub trait Visit {
     fn visit(&mut self, b: usize, r: Vec2, r2: f64, mirrored: bool);
 }

@@ -124,22 +124,30 @@ pub fn check_state(
     step: u64,
     time: f64,
 ) -> Result<(), Instability> {
-    // The common case first: one inlined pass that only asks whether any
-    // particle fails a check (the three reports below, each a filtered collect
-    // through a dynamic call per particle, run twice a step, drew 3.5 % of a
-    // profile of the dam break; now under 0.3 %); only then are the offenders
-    // gathered and named.
+    // The three checks, each the value to report for a failing particle.
+    // Concrete closures, so that the common case, one pass asking only whether
+    // any particle fails, runs them inlined (the reports, each a filtered
+    // collect through a dynamic call per particle, run twice a step, drew 3.5 %
+    // of a profile of the dam break; the inlined pass under 0.3 %); only then
+    // are the offenders gathered and named.
     let (water, air) = (band(Kind::Fluid), band(Kind::Air));
-    let fails = |i: usize| {
-        let k = p.kind[i];
-        let finite = p.pos[i].iter().all(|x| x.is_finite())
+    let non_finite = |i: usize| {
+        let ok = p.pos[i].iter().all(|x| x.is_finite())
             && p.vel[i].iter().all(|x| x.is_finite())
             && p.rho[i].is_finite();
-        let (rho0, lo, hi) = if k == Kind::Air { air } else { water };
-        !finite
-            || (k.is_fluid()
-                && (!(lo..=hi).contains(&(p.rho[i] / rho0)) || !bounds.contains(&p.pos[i])))
+        (!ok).then_some(f64::NAN)
     };
+    let out_of_band = |i: usize| {
+        let k = p.kind[i];
+        let (rho0, lo, hi) = if k == Kind::Air { air } else { water };
+        (k.is_fluid() && !(lo..=hi).contains(&(p.rho[i] / rho0))).then_some(p.rho[i])
+    };
+    // A fluid particle past the middle of a wall (or across the symmetry plane)
+    // has gone through it; the value reported is its speed.
+    let through_wall =
+        |i: usize| (p.kind[i].is_fluid() && !bounds.contains(&p.pos[i])).then(|| p.vel[i].norm());
+    let fails =
+        |i: usize| non_finite(i).is_some() || out_of_band(i).is_some() || through_wall(i).is_some();
     if !(0..p.len()).into_par_iter().any(fails) {
         return Ok(());
     }
@@ -157,28 +165,16 @@ pub fn check_state(
                 offenders,
             })
         };
-    report("non-finite position, velocity or density", &|i| {
-        let ok = p.pos[i].iter().all(|x| x.is_finite())
-            && p.vel[i].iter().all(|x| x.is_finite())
-            && p.rho[i].is_finite();
-        (!ok).then_some(f64::NAN)
-    })?;
-    let (_, lo, hi) = band(Kind::Fluid);
+    report("non-finite position, velocity or density", &non_finite)?;
+    let ((_, lo, hi), (_, la, ha)) = (water, air);
     let what = if p.kind.contains(&Kind::Air) {
-        let (_, la, ha) = band(Kind::Air);
         format!("density outside its phase's band (water [{lo}, {hi}], air [{la}, {ha}] x rho0)")
     } else {
         format!("density outside [{lo}, {hi}] x rho0")
     };
-    report(&what, &|i| {
-        let k = p.kind[i];
-        let (rho0, lo, hi) = band(k);
-        (k.is_fluid() && !(lo..=hi).contains(&(p.rho[i] / rho0))).then_some(p.rho[i])
-    })?;
-    // A fluid particle past the middle of a wall (or across the symmetry plane)
-    // has gone through it; the value reported is its speed.
+    report(&what, &out_of_band)?;
     report(
         "fluid particle through a wall or out of the tank (value: its speed)",
-        &|i| (p.kind[i].is_fluid() && !bounds.contains(&p.pos[i])).then(|| p.vel[i].norm()),
+        &through_wall,
     )
 }

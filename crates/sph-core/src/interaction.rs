@@ -112,6 +112,8 @@ struct Pairs<'a> {
     air: Option<Diffusivity>,
     /// Renormalised density gradients (Antuono diffusion only).
     grad_rho: &'a [Vec2],
+    /// The kernel support squared: a neighbour is closer than this.
+    s2: f64,
 }
 
 impl<'a> Pairs<'a> {
@@ -130,6 +132,7 @@ impl<'a> Pairs<'a> {
             water: Diffusivity::of(prm, &prm.eos),
             air: prm.air.map(|a| Diffusivity::of(prm, &a.eos)),
             grad_rho,
+            s2: prm.kernel.support().powi(2),
         }
     }
 
@@ -257,9 +260,8 @@ impl<'a> Pairs<'a> {
             d: self.diffusivity::<TWO_PHASE>(a),
             dr: 0.0,
         };
-        let s2 = self.prm.kernel.support().powi(2);
         cells
-            .visit_neighbours(f.pos, &f.pos[a], s2, self.mirror, sums)
+            .visit_neighbours(f.pos, &f.pos[a], self.s2, self.mirror, sums)
             .dr
     }
 
@@ -282,8 +284,7 @@ impl<'a> Pairs<'a> {
             xs: Vec2::zeros(),
             dr: 0.0,
         };
-        let s2 = prm.kernel.support().powi(2);
-        let s = cells.visit_neighbours(f.pos, &f.pos[a], s2, self.mirror, sums);
+        let s = cells.visit_neighbours(f.pos, &f.pos[a], self.s2, self.mirror, sums);
         (s.acc + prm.gravity, s.xs * prm.xsph_eps, s.dr)
     }
 }
