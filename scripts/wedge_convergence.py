@@ -9,8 +9,9 @@ solution (6.93 at 0.4243), the force coefficient F/(rho V^3 t) (pair forces and
 probes), the gap between the two force estimates fitted from the time the
 wetted width 2c spans 20 dx (as tests/wedge.rs does; the issue asks for 5 %),
 and the Cp noise (std / mean at z/(V t) in [-0.6, -0.4]).
-`--fine` adds dx = 1.25 mm (235,516 particles, about 25 minutes on two cores):
-the resolution at which the gap is within 5 %.
+`--fine` adds dx = 1.25 mm (235,516 particles, about 25 minutes on two cores).
+The probes are the case's (linear fit past the first water layer); add
+`body.probe_method = "shepard"` to a run's overrides for the plain kernel average.
 Writes out_root/convergence.csv.
 """
 import csv

@@ -6,10 +6,11 @@ Runs cases/wedge.toml (30 deg) at dx = 5 mm and 2.5 mm with a frame every
 end/100 and averages the water's pressure by distance d from the wedge face
 over x/c in [0.3, 0.7] (c the Wagner half-width) and t in [0.5 T, T]. The
 first layer of water on the face (d < dx) carries a pressure above that of
-the layers behind it; the surface probes, 0.5 dx into the water, read it,
-and the pair force, which moves the water behind, does not. Prints the
-profile, the excess of the first layer, the two force coefficients and their
-gap, and draws the profiles.
+the layers behind it; Shepard probes 0.5 dx into the water (run here with
+body.probe_method = "shepard") read it, and the pair force, which moves the
+water behind, does not. (The default linear-fit probes leave out the water
+within 0.75 dx of the face.) Prints the profile, the excess of the first layer,
+the two force coefficients and their gap, and draws the profiles.
 """
 import argparse
 from pathlib import Path
@@ -33,7 +34,8 @@ for dx in [0.005, 0.0025]:
     out = root / f"dx{dx * 1e3:g}mm"
     T = sph.check("cases/wedge.toml", {"resolution.dx": dx})["end"]
     r = sph.run("cases/wedge.toml", out,
-                overrides={"resolution.dx": dx, "output.frame_interval": T / 100}, overwrite=True)
+                overrides={"resolution.dx": dx, "output.frame_interval": T / 100,
+                           "body.probe_method": "shepard"}, overwrite=True)
     body = np.loadtxt(out / "body.csv", delimiter=",", skiprows=1)
     keel_t, keel_y = body[:, 0], body[:, 2]
     s, n = np.zeros(len(bins)), np.zeros(len(bins))

@@ -229,6 +229,11 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
                 "body.probe_offset",
             ),
             (
+                "unknown probe method",
+                "body.probe_method=nearest",
+                "probe_method",
+            ),
+            (
                 "nothing wetted",
                 "body.wetted_fraction=0",
                 "body.wetted_fraction",

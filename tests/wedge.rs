@@ -138,10 +138,10 @@ fn profiles_collapse_in_similarity_coordinates() {
 /// of Wagner), and F/t averaged over [0.3 T, 0.65 T] and over [0.65 T, T] agree
 /// within 10 % (the instantaneous pair force carries acoustic noise, so a
 /// per-sample R^2 says little). The probe integral and the SPH pair force are
-/// compared from the time the wetted width 2c spans 20 particles on: measured
-/// 9 % apart at this resolution, converging as dx shrinks (17 % at 2 dx, 3.9 %
-/// at dx / 2, `python scripts/wedge_convergence.py --fine`); checked here
-/// within 10 %. The 5 % holds from dx / 2, too costly for CI.
+/// compared from the time the wetted width 2c spans 20 particles on, within
+/// 5 %: measured 4.2 % apart with the case's linear-fit probes (9.2 % with
+/// Shepard probes 0.5 dx out, which read the first water layer's excess;
+/// `python scripts/wedge_convergence.py`).
 #[test]
 fn force_grows_linearly_with_the_expected_coefficient() {
     let w = thirty();
@@ -194,7 +194,7 @@ fn force_grows_linearly_with_the_expected_coefficient() {
         100.0 * gap
     );
     assert!(
-        gap.abs() < 0.10,
+        gap.abs() < 0.05,
         "force estimates differ by {:.1} %",
         100.0 * gap
     );

@@ -44,7 +44,8 @@ pub struct Probe {
     pub face: usize,
     /// The surface point it stands for.
     pub surface: Vec2,
-    /// Where it samples: the surface point moved `probe_offset dx` into the fluid.
+    /// Where a Shepard probe samples: the surface point moved `probe_offset dx`
+    /// into the fluid.
     pub at: Vec2,
     pub normal: Vec2,
     /// Length of surface it represents (m).
@@ -347,6 +348,25 @@ impl RigidBody {
             .collect()
     }
 
+    /// The surface points the probes stand for, now (m).
+    pub fn probe_surfaces(&self) -> Vec<Vec2> {
+        self.probes
+            .iter()
+            .map(|p| self.keel + rotate(p.surface, self.theta))
+            .collect()
+    }
+
+    /// Signed distance of a point outside the body (negative inside): the
+    /// largest of its heights above the face planes, exact for a convex body
+    /// wherever the nearest feature is a face rather than a corner.
+    pub fn height_above_surface(&self, x: &Vec2) -> f64 {
+        let q = rotate(x - self.keel, -self.theta);
+        self.faces
+            .iter()
+            .map(|f| (q - f.a).dot(&f.normal))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
     /// A probe's outward normal now.
     pub fn probe_normal(&self, p: &Probe) -> Vec2 {
         rotate(p.normal, self.theta)
@@ -370,6 +390,7 @@ mod tests {
             velocity_table: vec![],
             layers: None,
             probe_offset: 0.5,
+            probe_method: Default::default(),
             wetted_fraction: 0.8,
             mass: None,
             inertia: None,

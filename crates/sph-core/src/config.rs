@@ -544,6 +544,18 @@ pub enum Shape {
     Wedge,
 }
 
+/// How a surface probe reads the pressure (probes.rs).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ProbeMethod {
+    /// A kernel-weighted linear fit of the water's pressure beyond the first
+    /// particle layer, evaluated on the surface itself.
+    #[default]
+    Linear,
+    /// The Shepard (kernel) average at `probe_offset` dx into the water.
+    Shepard,
+}
+
 /// How the body moves.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "snake_case")]
@@ -611,6 +623,9 @@ pub struct Body {
     /// Distance of the pressure probes from the surface, into the fluid, in dx.
     #[serde(default = "default_probe_offset")]
     pub probe_offset: f64,
+    /// How the probes read the surface pressure: "linear" or "shepard".
+    #[serde(default)]
+    pub probe_method: ProbeMethod,
     /// Fraction of the half-breadth wetted (Wagner) at the default end time.
     #[serde(default = "default_wetted_fraction")]
     pub wetted_fraction: f64,

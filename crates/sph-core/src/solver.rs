@@ -619,10 +619,10 @@ impl Simulation {
 
     /// Pressure at the body's surface probes (empty without a body).
     pub fn probe_samples(&self) -> Vec<crate::probes::Sample> {
-        match &self.body {
-            Some(b) => crate::probes::sample_pressure(self, &b.probe_points()),
-            None => Vec::new(),
-        }
+        let Some(b) = &self.body else {
+            return Vec::new();
+        };
+        crate::probes::body_samples(self, b)
     }
 
     /// The force on the body from its probes: F = - sum_k p_k n_k ds_k (N/m);
