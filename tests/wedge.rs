@@ -139,7 +139,7 @@ fn profiles_collapse_in_similarity_coordinates() {
 /// within 10 % (the instantaneous pair force carries acoustic noise, so a
 /// per-sample R^2 says little). The probe integral and the SPH pair force are
 /// compared from the time the wetted width 2c spans 20 particles on, within
-/// 5 %: measured 4.2 % apart with the case's linear-fit probes (9.2 % with
+/// 5 %: measured 2.2 % apart with the case's linear-fit probes (9.2 % with
 /// Shepard probes 0.5 dx out, which read the first water layer's excess;
 /// `python scripts/wedge_convergence.py`).
 #[test]

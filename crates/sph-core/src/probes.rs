@@ -12,7 +12,7 @@
 //! 10 % above the water beyond it, which is flat in the normal direction from
 //! 1.5 dx out), and a kernel average half a spacing out reads it, over-stating
 //! the force by 9 %. The fit leaves that layer out and carries the water's
-//! pressure gradient back to the surface (2.4 %); where the water is too thin
+//! pressure gradient back to the surface (2.2 %); where the water is too thin
 //! for it, the probe falls back to the Shepard sample ([`body_samples`]).
 
 use crate::body::RigidBody;
@@ -130,8 +130,9 @@ pub fn linear_fit(
 }
 
 /// The body's surface probes, read by its `probe_method`: [`linear_fit`] on
-/// the surface where the water fills the fit's support, else (and everywhere
-/// with "shepard") [`sample_pressure`] at `probe_offset` dx into the water.
+/// the surface where the water fills the fit's support and the Shepard sample
+/// finds the surface wet, else (and everywhere with "shepard")
+/// [`sample_pressure`] at `probe_offset` dx into the water.
 pub fn body_samples(sim: &Simulation, b: &RigidBody) -> Vec<Sample> {
     let shepard = sample_pressure(sim, &b.probe_points());
     if b.config.probe_method == ProbeMethod::Shepard {
@@ -154,10 +155,13 @@ pub fn body_samples(sim: &Simulation, b: &RigidBody) -> Vec<Sample> {
         },
         |x| b.height_above_surface(x),
     );
+    // A surface the Shepard sample finds dry stays dry: the fit's support,
+    // centred 2.5 dx out, can reach a sheet of water that has left the
+    // surface (past the knuckles of a drop test, the spray above a jet root).
     fit.into_iter()
         .zip(shepard)
         .map(|(f, s)| {
-            if f.valid && f.shepard >= FIT_FULL {
+            if s.valid && f.valid && f.shepard >= FIT_FULL {
                 f
             } else {
                 s
