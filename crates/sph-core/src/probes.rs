@@ -213,44 +213,47 @@ mod tests {
     use super::*;
     use crate::kernel::KernelKind;
 
-    /// Water on a flat wall y = 0, lattice spacing dx, first layer at 0.5 dx.
-    fn lattice(dx: f64, layers: usize) -> (CellList, Vec<Vec2>) {
+    const DX: f64 = 0.01;
+
+    /// Linear-fit samples at `surfaces` on a flat wall y = 0 (normal +y) under
+    /// `layers` rows of water on a lattice of spacing DX, first row at 0.5 DX,
+    /// whose pressure is `p(x)`.
+    fn fit_on_wall(
+        layers: usize,
+        surfaces: &[Vec2],
+        p: impl Fn(&Vec2) -> f64 + Sync,
+    ) -> Vec<Sample> {
         let pos: Vec<Vec2> = (0..40)
             .flat_map(|i| {
-                (0..layers).map(move |j| Vec2::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx))
+                (0..layers).map(move |j| Vec2::new((i as f64 + 0.5) * DX, (j as f64 + 0.5) * DX))
             })
             .collect();
         let mut cells = CellList::default();
         let mut order = Vec::new();
-        cells.build(&pos, 2.6 * dx, &mut order);
-        let sorted = order.iter().map(|&o| pos[o as usize]).collect();
-        (cells, sorted)
+        cells.build(&pos, 2.6 * DX, &mut order);
+        let sorted: Vec<Vec2> = order.iter().map(|&o| pos[o as usize]).collect();
+        let normals = vec![Vec2::new(0.0, 1.0); surfaces.len()];
+        linear_fit(
+            &cells,
+            &sorted,
+            &Kernel::new(KernelKind::Wendland, 1.3 * DX),
+            None,
+            DX,
+            surfaces,
+            &normals,
+            |f| Some((DX * DX, p(&sorted[f]))),
+            |x| x.y,
+        )
     }
 
     #[test]
     fn linear_fit_recovers_a_linear_field_past_a_first_layer_excess() {
-        let dx = 0.01;
-        let k = Kernel::new(KernelKind::Wendland, 1.3 * dx);
-        let (cells, pos) = lattice(dx, 12);
         let field = |x: &Vec2| 1e4 + 3e4 * x.x - 1e4 * x.y;
-        // The first layer 20 % above the field, as a pressed wall leaves it.
-        let p: Vec<f64> = pos
-            .iter()
-            .map(|x| field(x) * if x.y < dx { 1.2 } else { 1.0 })
-            .collect();
         let surfaces = [Vec2::new(0.2, 0.0), Vec2::new(0.137, 0.0)];
-        let normals = [Vec2::new(0.0, 1.0); 2];
-        let s = linear_fit(
-            &cells,
-            &pos,
-            &k,
-            None,
-            dx,
-            &surfaces,
-            &normals,
-            |f| Some((dx * dx, p[f])),
-            |x| x.y,
-        );
+        // The first layer 20 % above the field, as a pressed wall leaves it.
+        let s = fit_on_wall(12, &surfaces, |x| {
+            field(x) * if x.y < DX { 1.2 } else { 1.0 }
+        });
         for (x, s) in surfaces.iter().zip(&s) {
             assert!(s.valid);
             assert!(
@@ -264,45 +267,18 @@ mod tests {
 
     #[test]
     fn linear_fit_makes_no_new_extremum() {
-        let dx = 0.01;
-        let k = Kernel::new(KernelKind::Wendland, 1.3 * dx);
-        let (cells, pos) = lattice(dx, 12);
         // Falling steeply away from the wall: the surface value 1e4 lies above
         // every pressure fitted, whose largest is that of the layer at 1.5 dx.
-        let p: Vec<f64> = pos.iter().map(|x| 1e4 - 1e6 * x.y).collect();
-        let s = linear_fit(
-            &cells,
-            &pos,
-            &k,
-            None,
-            dx,
-            &[Vec2::new(0.2, 0.0)],
-            &[Vec2::new(0.0, 1.0)],
-            |f| Some((dx * dx, p[f])),
-            |x| x.y,
-        );
+        let s = fit_on_wall(12, &[Vec2::new(0.2, 0.0)], |x| 1e4 - 1e6 * x.y);
         assert!(s[0].valid);
-        assert!((s[0].pressure - (1e4 - 1e6 * 1.5 * dx)).abs() < 1e-6);
+        assert!((s[0].pressure - (1e4 - 1e6 * 1.5 * DX)).abs() < 1e-6);
     }
 
     #[test]
     fn linear_fit_rejects_a_sheet_thinner_than_its_support() {
-        let dx = 0.01;
-        let k = Kernel::new(KernelKind::Wendland, 1.3 * dx);
         // Two layers: the first is skipped, the second is one row, which does
         // not span the plane (and fills little of a support 2.5 dx out).
-        let (cells, pos) = lattice(dx, 2);
-        let s = linear_fit(
-            &cells,
-            &pos,
-            &k,
-            None,
-            dx,
-            &[Vec2::new(0.2, 0.0)],
-            &[Vec2::new(0.0, 1.0)],
-            |_| Some((dx * dx, 1e4)),
-            |x| x.y,
-        );
+        let s = fit_on_wall(2, &[Vec2::new(0.2, 0.0)], |_| 1e4);
         assert!(!s[0].valid);
     }
 }
