@@ -1,18 +1,25 @@
-//! The two time schemes head to head (issue 10): `cargo bench -p sph-core --bench schemes`.
+//! Variants of the step head to head (issue 10): `cargo bench -p sph-core --bench schemes`.
 //!
 //! The dam break (cases/dam_break.toml) at dx = SPH_SCHEMES_DX (default 0.01 m,
-//! 23,018 particles), once with the default symplectic scheme (two neighbour
-//! passes per step) and once with `time.scheme = "verlet"` (one fused pass), on
-//! 1 and on all threads. The two simulations are stepped in alternating chunks,
-//! so that the drifts of a shared machine fall on both alike, and the figures are
-//! medians over the chunks, with the ratios taken chunk by chunk:
+//! 23,018 particles) and h/dx = SPH_SCHEMES_H (default the case's 1.3), on 1 and
+//! on all threads, in the variants of SPH_SCHEMES_COMPARE:
+//!   - `schemes` (the default): the default symplectic scheme (two neighbour
+//!     passes per step) against `time.scheme = "verlet"` (one fused pass);
+//!   - `pairs`: `resolution.pair_loop = "gather"` against the default "half"
+//!     (each pair of a block once), with each scheme.
+//!
+//! The simulations are stepped in alternating chunks, so that the drifts of a
+//! shared machine fall on all alike, and the figures are medians over the
+//! chunks, with the ratios to the first variant taken chunk by chunk:
 //!   - ns per particle-step of a whole step, and the step over the bare kernel
 //!     sum (`Simulation::bare_kernel_sum`) timed beside it on the same state;
-//!   - the wall time of a whole run to t = SPH_SCHEMES_END (default 0.3 s),
-//!     without output, and its particle-steps per second per core.
+//!   - the wall time of a whole run to t = SPH_SCHEMES_END (default 0.3 s;
+//!     0 skips the runs, whose columns then read 0 and NaN), without output,
+//!     and its particle-steps per second
+//!     per core.
 
 use rayon::ThreadPoolBuilder;
-use sph_core::config::{Case, Scheme};
+use sph_core::config::{Case, PairLoop, Scheme};
 use sph_core::Simulation;
 use std::time::Instant;
 
@@ -26,12 +33,19 @@ fn env_f64(name: &str, default: f64) -> f64 {
         .unwrap_or(default)
 }
 
-fn dam_break(dx: f64, scheme: Scheme) -> Simulation {
+/// A variant: its name, scheme and pair loop.
+type Variant = (&'static str, Scheme, PairLoop);
+
+fn dam_break(dx: f64, h_over_dx: Option<f64>, v: &Variant) -> Simulation {
     let path = format!("{}/../../cases/dam_break.toml", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).expect("the shipped case");
     let mut case: Case = toml::from_str(&text).expect("the shipped case parses");
     case.resolution.dx = dx;
-    case.time.scheme = scheme;
+    if let Some(h) = h_over_dx {
+        case.resolution.h_over_dx = h;
+    }
+    case.time.scheme = v.1;
+    case.resolution.pair_loop = v.2;
     Simulation::new(&case).expect("the shipped case builds")
 }
 
@@ -55,12 +69,29 @@ fn timed(f: impl FnOnce()) -> f64 {
 fn main() {
     let dx = env_f64("SPH_SCHEMES_DX", 0.01);
     let end = env_f64("SPH_SCHEMES_END", 0.3);
+    let h = std::env::var("SPH_SCHEMES_H")
+        .ok()
+        .map(|_| env_f64("SPH_SCHEMES_H", 1.3));
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let names = ["symplectic", "verlet"];
-    println!("dam break, dx = {dx} m, whole runs to t = {end} s; medians over alternating chunks");
+    use {PairLoop::*, Scheme::*};
+    let variants: Vec<Variant> = match std::env::var("SPH_SCHEMES_COMPARE").as_deref() {
+        Ok("pairs") => vec![
+            ("gather", Symplectic, Gather),
+            ("half", Symplectic, Half),
+            ("gather verlet", Verlet, Gather),
+            ("half verlet", Verlet, Half),
+        ],
+        Ok("schemes") | Err(_) => vec![("symplectic", Symplectic, Half), ("verlet", Verlet, Half)],
+        Ok(other) => panic!("SPH_SCHEMES_COMPARE must be schemes or pairs, got {other}"),
+    };
+    let nv = variants.len();
     println!(
-        "{:>10} {:>7} {:>9} {:>11} {:>9} {:>9} {:>8} {:>10} {:>13}",
-        "scheme",
+        "dam break, dx = {dx} m, h/dx = {}, whole runs to t = {end} s; medians over alternating chunks",
+        h.map_or("the case's".to_string(), |h| h.to_string())
+    );
+    println!(
+        "{:>14} {:>7} {:>9} {:>11} {:>9} {:>9} {:>8} {:>10} {:>13}",
+        "variant",
         "threads",
         "particles",
         "ns/p-step",
@@ -78,22 +109,19 @@ fn main() {
         let pool = ThreadPoolBuilder::new().num_threads(t).build().unwrap();
         pool.install(|| {
             // Per-step cost, 20 steps from the lattice on, chunks of 5 steps.
-            let mut sims = [
-                dam_break(dx, Scheme::Symplectic),
-                dam_break(dx, Scheme::Verlet),
-            ];
+            let mut sims: Vec<_> = variants.iter().map(|v| dam_break(dx, h, v)).collect();
             let n = sims[0].particles.len() as f64;
             for s in sims.iter_mut() {
                 for _ in 0..20 {
                     s.step().unwrap();
                 }
             }
-            let (mut step, mut over) = ([vec![], vec![]], [vec![], vec![]]);
-            let mut bare = [vec![], vec![]];
-            let mut ratio = vec![];
+            let (mut step, mut over) = (vec![vec![]; nv], vec![vec![]; nv]);
+            let mut bare = vec![vec![]; nv];
+            let mut ratio = vec![vec![]; nv];
             let mut sums = Vec::new();
             for _ in 0..30 {
-                let mut per = [0.0; 2];
+                let mut per = vec![0.0; nv];
                 for (k, s) in sims.iter_mut().enumerate() {
                     let b = timed(|| s.bare_kernel_sum(&mut sums)) / n * 1e9;
                     let st = timed(|| {
@@ -107,14 +135,13 @@ fn main() {
                     bare[k].push(b);
                     over[k].push(st / b);
                 }
-                ratio.push(per[1] / per[0]);
+                for k in 0..nv {
+                    ratio[k].push(per[k] / per[0]);
+                }
             }
             // Whole runs, alternating chunks of 100 steps.
-            let mut sims = [
-                dam_break(dx, Scheme::Symplectic),
-                dam_break(dx, Scheme::Verlet),
-            ];
-            let (mut wall, mut steps) = ([0.0; 2], [0u64; 2]);
+            let mut sims: Vec<_> = variants.iter().map(|v| dam_break(dx, h, v)).collect();
+            let (mut wall, mut steps) = (vec![0.0; nv], vec![0u64; nv]);
             while sims.iter().any(|s| s.time < end) {
                 for (k, s) in sims.iter_mut().enumerate() {
                     wall[k] += timed(|| {
@@ -128,10 +155,10 @@ fn main() {
                     });
                 }
             }
-            for k in 0..2 {
+            for k in 0..nv {
                 println!(
-                    "{:>10} {:>7} {:>9} {:>11.1} {:>9.1} {:>9.2} {:>8} {:>10.1} {:>13.3e}",
-                    names[k],
+                    "{:>14} {:>7} {:>9} {:>11.1} {:>9.1} {:>9.2} {:>8} {:>10.1} {:>13.3e}",
+                    variants[k].0,
                     t,
                     n,
                     median(&mut step[k]),
@@ -142,11 +169,15 @@ fn main() {
                     steps[k] as f64 * n / wall[k] / t as f64
                 );
             }
-            println!(
-                "{t} thread(s): verlet / symplectic per step {:.3} (median of chunk ratios), whole run {:.3}",
-                median(&mut ratio),
-                wall[1] / wall[0]
-            );
+            for k in 1..nv {
+                println!(
+                    "{t} thread(s): {} / {} per step {:.3} (median of chunk ratios), whole run {:.3}",
+                    variants[k].0,
+                    variants[0].0,
+                    median(&mut ratio[k]),
+                    wall[k] / wall[0]
+                );
+            }
         });
     }
 }

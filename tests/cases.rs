@@ -366,6 +366,98 @@ fn bad_input_is_refused_with_the_key_named_and_nothing_written() {
     }
 }
 
+/// Each pair once within a block (`resolution.pair_loop = "half"`, the
+/// default) against the plain gather (each pair twice): the same sums in
+/// another order, so the states agree to round-off. Over both schemes, both
+/// wall models, every density diffusion, and a body with a symmetry plane.
+#[test]
+fn the_half_pair_loop_matches_the_gather() {
+    let run = |case: &sph_core::Case, steps: usize| {
+        let mut sim = Simulation::new(case).unwrap();
+        for _ in 0..steps {
+            sim.step().unwrap();
+        }
+        let f = sim.frame();
+        // By particle id: round-off can bin a particle on a cell edge apart.
+        let mut by_id: Vec<usize> = (0..f.id.len()).collect();
+        by_id.sort_by_key(|&i| f.id[i]);
+        let pick = |i: &usize| (f.pos[*i], f.vel[*i], f.rho[*i]);
+        (by_id.iter().map(pick).collect::<Vec<_>>(), sim.body_force)
+    };
+    let dam = ["resolution.dx=0.05"];
+    let cases: Vec<(&str, &str, Vec<&str>, usize)> = vec![
+        ("dam break", "dam_break.toml", dam.to_vec(), 300),
+        (
+            "dam break, verlet",
+            "dam_break.toml",
+            vec![dam[0], "time.scheme=verlet"],
+            300,
+        ),
+        (
+            "dam break, DBC",
+            "dam_break.toml",
+            vec![dam[0], "physics.wall_model=dbc"],
+            300,
+        ),
+        (
+            "dam break, DBC, verlet",
+            "dam_break.toml",
+            vec![dam[0], "physics.wall_model=dbc", "time.scheme=verlet"],
+            300,
+        ),
+        (
+            "wedge (half, body)",
+            "wedge.toml",
+            vec!["resolution.dx=0.005"],
+            60,
+        ),
+        ("free drop", "wedge_drop.toml", vec![], 40),
+        (
+            "dam break, no diffusion",
+            "dam_break.toml",
+            vec![dam[0], "physics.density_diffusion=none"],
+            200,
+        ),
+        (
+            "dam break, Molteni",
+            "dam_break.toml",
+            vec![dam[0], "physics.density_diffusion=molteni"],
+            200,
+        ),
+        (
+            "dam break, Antuono",
+            "dam_break.toml",
+            vec![dam[0], "physics.density_diffusion=antuono"],
+            200,
+        ),
+    ];
+    for (name, file, sets, steps) in cases {
+        let mut gather = sets.clone();
+        gather.push("resolution.pair_loop=gather");
+        let (a, fa) = run(&common::load(file, &sets), steps);
+        let (b, fb) = run(&common::load(file, &gather), steps);
+        assert_eq!(a.len(), b.len(), "{name}");
+        let vmax = a.iter().map(|s| s.1.norm()).fold(0.0, f64::max);
+        let (mut dx, mut dv, mut dr) = (0.0f64, 0.0f64, 0.0f64);
+        for (s, t) in a.iter().zip(&b) {
+            dx = dx.max((s.0 - t.0).norm());
+            dv = dv.max((s.1 - t.1).norm());
+            dr = dr.max((s.2 - t.2).abs() / s.2);
+        }
+        let df = (fa - fb).norm() / fa.norm().max(1e-30);
+        println!("{name}: {steps} steps, |dx| {dx:.1e} m, |dv|/vmax {:.1e}, drho/rho {dr:.1e}, force {df:.1e}", dv / vmax);
+        assert!(vmax > 0.1, "{name}: the water moved ({vmax} m/s)");
+        assert!(
+            dx < 1e-9 && dv < 1e-8 * vmax && dr < 1e-10,
+            "{name}: the loops differ"
+        );
+        assert!(
+            fa.norm() == 0.0 || df < 1e-7,
+            "{name}: body force {fa} against {fb}"
+        );
+    }
+}
+
 /// The same steps on one thread and on two give identical bits.
 #[test]
 fn results_do_not_depend_on_the_thread_count() {

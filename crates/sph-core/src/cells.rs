@@ -46,6 +46,14 @@ pub trait Visit {
     fn visit(&mut self, b: usize, r: Vec2, r2: f64, mirrored: bool);
 }
 
+/// A neighbour loop that takes each pair of one block once ([`CellList::visit_half`]):
+/// `visit` as for [`Visit`] for a neighbour outside the block or an image,
+/// and `visit_both(b, r, r^2)` for a neighbour b > a of the same block, whose
+/// share the visitor adds to b itself.
+pub trait VisitHalf: Visit {
+    fn visit_both(&mut self, b: usize, r: Vec2, r2: f64);
+}
+
 impl<F: FnMut(usize, Vec2, f64, bool)> Visit for F {
     #[inline(always)]
     fn visit(&mut self, b: usize, r: Vec2, r2: f64, mirrored: bool) {
@@ -66,9 +74,21 @@ pub struct CellList {
     pub start: Vec<u32>,
     /// Cell of each particle, in sorted order.
     pub cell_of: Vec<u32>,
+    /// Bounds of the blocks (`blocks[k]..blocks[k + 1]`): runs of whole cell
+    /// rows, of at least `BLOCK_ROWS` rows and 1/`BLOCKS` of the particles,
+    /// within which a half-stencil pass takes each pair once. They follow
+    /// from the particles alone, not from the thread count.
+    pub blocks: Vec<u32>,
     /// (cell << 32 | particle) sort keys, kept to reuse their buffer.
     keys: Vec<u64>,
 }
+
+/// Fewest cell rows in a block: the pairs that cross a block's edge rows are
+/// taken from both sides, so a block of R rows visits about (2.5 R + 3) / 5 R
+/// of the full stencil's pairs (0.575 at 8 rows, against 0.5 for no edges).
+pub const BLOCK_ROWS: usize = 8;
+/// About this many blocks at least, so that the threads can share them out.
+pub const BLOCKS: usize = 64;
 
 impl CellList {
     /// Bin `pos` into cells of side support / SPAN, writing into `order` the
@@ -143,6 +163,26 @@ impl CellList {
                     *s = i as u32;
                 }
             });
+        self.split_blocks(n);
+    }
+
+    /// Cut the rows into blocks (serial, but one test per cell row).
+    fn split_blocks(&mut self, n: usize) {
+        let target = n.div_ceil(BLOCKS);
+        self.blocks.clear();
+        self.blocks.push(0);
+        let (mut first, mut rows) = (0, 0);
+        for y in 0..self.ny {
+            rows += 1;
+            let end = self.start[(y + 1) * self.nx] as usize;
+            if rows >= BLOCK_ROWS && end - first >= target.max(1) {
+                self.blocks.push(end as u32);
+                (first, rows) = (end, 0);
+            }
+        }
+        if first < n {
+            self.blocks.push(n as u32);
+        }
     }
 
     #[inline]
@@ -222,9 +262,76 @@ impl CellList {
         f
     }
 
+    /// The pairs of particle a (sorted index) over the stencil of its cell,
+    /// each pair of one block taken once: a neighbour b > a of a's block
+    /// (`block`) goes to `visit_both`, one of an earlier index in the block is
+    /// skipped (it took the pair), and with `outside` a neighbour of another
+    /// block, or an image, goes to `visit`. The stencil is that of the cell
+    /// the particle was binned in, so b is in a's stencil exactly when a is in
+    /// b's. The order is fixed by the cell list and the blocks, so sums over
+    /// it are the same for any thread count.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn visit_half<V: VisitHalf>(
+        &self,
+        pos: &[Vec2],
+        a: usize,
+        block: &std::ops::Range<usize>,
+        s2: f64,
+        mirror: Option<&Mirror>,
+        outside: bool,
+        mut f: V,
+    ) -> V {
+        let x = &pos[a];
+        // The candidates of index s..e (none if e <= s) closer than sqrt(s2).
+        let near = |s: usize, e: usize, visit: &mut dyn FnMut(usize, Vec2, f64)| {
+            for (k, p) in pos[s..e.max(s)].iter().enumerate() {
+                let r = x - p;
+                let r2 = r.norm_squared();
+                if r2 < s2 {
+                    visit(s + k, r, r2);
+                }
+            }
+        };
+        for range in self.neighbour_ranges(self.cell_of[a] as usize) {
+            let (lo, hi) = (range.start, range.end);
+            if outside {
+                near(lo, hi.min(block.start), &mut |b, r, r2| {
+                    f.visit(b, r, r2, false)
+                });
+            }
+            near(lo.max(a + 1), hi.min(block.end), &mut |b, r, r2| {
+                f.visit_both(b, r, r2)
+            });
+            if outside {
+                near(lo.max(block.end), hi, &mut |b, r, r2| {
+                    f.visit(b, r, r2, false)
+                });
+            }
+        }
+        if let (true, Some(m)) = (outside, mirror) {
+            if (x.x - m.x0).powi(2) < s2 {
+                let xi = m.image(x);
+                for range in self.neighbour_ranges_of_point(&xi) {
+                    for b in range {
+                        let r = x - m.image(&pos[b]);
+                        let r2 = r.norm_squared();
+                        if r2 < s2 {
+                            f.visit(b, r, r2, true);
+                        }
+                    }
+                }
+            }
+        }
+        f
+    }
+
     pub fn heap_bytes(&self) -> usize {
         use crate::particles::vec_bytes;
-        vec_bytes(&self.start) + vec_bytes(&self.cell_of) + vec_bytes(&self.keys)
+        vec_bytes(&self.start)
+            + vec_bytes(&self.cell_of)
+            + vec_bytes(&self.keys)
+            + vec_bytes(&self.blocks)
     }
 
     /// Whether a point lies inside the grid's interior (where the stencil is valid).
@@ -283,5 +390,73 @@ mod tests {
         for (i, p) in sorted.iter().enumerate() {
             assert_eq!(cl.cell_index(p), cl.cell_of[i]);
         }
+    }
+
+    /// The half-stencil loop takes every pair of one block once and every
+    /// other pair from both sides: each particle gets the same neighbours as
+    /// from the full stencil, against brute force.
+    #[test]
+    fn half_stencil_takes_each_pair_of_a_block_once() {
+        struct Pairs<'a> {
+            a: usize,
+            found: &'a mut Vec<Vec<usize>>,
+            both: &'a mut usize,
+        }
+        impl Visit for Pairs<'_> {
+            fn visit(&mut self, b: usize, _: Vec2, _: f64, _: bool) {
+                self.found[self.a].push(b);
+            }
+        }
+        impl VisitHalf for Pairs<'_> {
+            fn visit_both(&mut self, b: usize, _: Vec2, _: f64) {
+                self.found[self.a].push(b);
+                self.found[b].push(self.a);
+                *self.both += 1;
+            }
+        }
+        let mut s: u64 = 777;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pos: Vec<Vec2> = (0..4000)
+            .map(|_| Vec2::new(rnd() * 1.5, rnd() * 2.0))
+            .collect();
+        let rc = 0.06;
+        let mut cl = CellList::default();
+        let mut order = Vec::new();
+        cl.build(&pos, rc, &mut order);
+        let pos: Vec<Vec2> = order.iter().map(|&o| pos[o as usize]).collect();
+        // Several blocks of whole rows, covering all particles in order.
+        assert!(cl.blocks.len() > 4, "{} blocks", cl.blocks.len() - 1);
+        assert_eq!((cl.blocks[0], *cl.blocks.last().unwrap()), (0, 4000));
+        let mut found = vec![Vec::new(); pos.len()];
+        let mut both = 0;
+        for w in cl.blocks.windows(2) {
+            let block = w[0] as usize..w[1] as usize;
+            assert_eq!(cl.start[cl.cell_of[block.start] as usize], w[0]);
+            for a in block.clone() {
+                let v = Pairs {
+                    a,
+                    found: &mut found,
+                    both: &mut both,
+                };
+                cl.visit_half(&pos, a, &block, rc * rc, None, true, v);
+            }
+        }
+        let mut total = 0;
+        for (a, f) in found.iter_mut().enumerate() {
+            f.sort();
+            let brute: Vec<usize> = (0..pos.len())
+                .filter(|&b| b != a && (pos[a] - pos[b]).norm() < rc)
+                .collect();
+            assert_eq!(*f, brute, "particle {a}");
+            total += brute.len();
+        }
+        // Most pairs lie within one block and were evaluated once.
+        let share = 2.0 * both as f64 / total as f64;
+        assert!(share > 0.6, "pairs within a block: {share}");
     }
 }

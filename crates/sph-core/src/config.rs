@@ -113,6 +113,21 @@ pub struct Resolution {
     /// Smoothing length over spacing; the kernel support is 2h.
     #[serde(default = "default_h_over_dx")]
     pub h_over_dx: f64,
+    /// How a single-phase neighbour pass takes its pairs (`interaction`).
+    #[serde(default)]
+    pub pair_loop: PairLoop,
+}
+
+/// The neighbour loop of the single-phase passes. Both give the same results
+/// up to round-off, on any thread count.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PairLoop {
+    /// Each pair within a block of cell rows once, for both particles.
+    #[default]
+    Half,
+    /// Each particle over all its neighbours (each pair twice).
+    Gather,
 }
 
 fn default_h_over_dx() -> f64 {

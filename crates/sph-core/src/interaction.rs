@@ -3,10 +3,14 @@
 //! continuity and density diffusion (it runs after the velocity update, see
 //! `solver`).
 //!
-//! Each particle only reads its neighbours and writes its own derivatives, so
-//! the loop is parallel without atomics and its result does not depend on the
-//! number of threads. With a symmetry plane, the neighbours include the mirror
-//! images of the particles near it (`CellList::for_each_neighbour`).
+//! In the gather, each particle only reads its neighbours and writes its own
+//! derivatives, so the loop is parallel without atomics and its result does
+//! not depend on the number of threads. The single-phase passes by default
+//! take each pair of a block of cell rows once instead, writing both
+//! particles, which are in the block's own task (`half_pass`, below; the same
+//! independence of the thread count). With a symmetry plane, the neighbours
+//! include the mirror images of the particles near it
+//! (`CellList::for_each_neighbour`).
 //!
 //! Two-phase runs (Colagrossi & Landrini 2003): the pressure term is the same
 //! symmetric (p_a + p_b) form within a phase and takes the pressure of the
@@ -18,8 +22,8 @@
 //! density diffusion and XSPH act only between particles of one phase (across
 //! the interface they would smear the thousandfold density jump).
 
-use crate::cells::{CellList, Mirror, Visit};
-use crate::config::{DensityDiffusion, WallModel};
+use crate::cells::{CellList, Mirror, Visit, VisitHalf};
+use crate::config::{DensityDiffusion, PairLoop, WallModel};
 use crate::eos::Tait;
 use crate::params::Params;
 use crate::particles::{Kind, Vec2};
@@ -137,9 +141,11 @@ impl<'a> Pairs<'a> {
     }
 
     /// Momentum (pressure and viscosity) and XSPH terms of fluid particle a
-    /// from one neighbour b at distance r (W is evaluated only for XSPH), with
-    /// grad W of the pair. Returned, not added into references: the sums then
-    /// stay in registers.
+    /// from one neighbour b of mass `m_b` at distance r (W is evaluated only
+    /// for XSPH), with grad W of the pair. Returned, not added into
+    /// references: the sums then stay in registers. Between two particles of
+    /// one phase both terms are m_b times a vector odd in a <-> b, so with
+    /// `m_b` = 1 the result U serves both: a gets m_b U and b gets -m_a U.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn momentum<const TWO_PHASE: bool>(
@@ -150,10 +156,11 @@ impl<'a> Pairs<'a> {
         m: bool,
         r: f64,
         grad: &Vec2,
+        m_b: f64,
     ) -> (Vec2, Vec2) {
         let (prm, f, mirror) = (self.prm, self.f, self.mirror);
         let (ka, va, rho_a, p_a) = (f.kind[a], f.vel[a], f.rho[a], f.p[a]);
-        let (m_b, rho_b, kb) = (f.mass[b], f.rho[b], f.kind[b]);
+        let (rho_b, kb) = (f.rho[b], f.kind[b]);
         let fluid_b = kb.is_fluid();
 
         let p_b = if TWO_PHASE && ka == Kind::Air && !fluid_b {
@@ -238,6 +245,39 @@ impl<'a> Pairs<'a> {
         dr
     }
 
+    /// Both shares of the density terms of two single-phase fluid particles:
+    /// continuity m_b v_ab . grad W_ab is m_b times a term even in a <-> b, and
+    /// the diffusion terms share one division (`diffusion::molteni_pair`).
+    #[inline(always)]
+    fn density_both(&self, a: usize, b: usize, r_ab: &Vec2, grad: &Vec2) -> (f64, f64) {
+        let (prm, f, d) = (self.prm, self.f, &self.water);
+        let (m_a, m_b) = (f.mass[a], f.mass[b]);
+        let c = continuity::continuity(1.0, &(f.vel[a] - f.vel[b]), grad);
+        let (rho_a, rho_b) = (f.rho_diffused[a], f.rho_diffused[b]);
+        let (dhc, eta2) = (d.delta_h_c0, prm.eta2);
+        let molteni = |h_ab, h_ba| {
+            diffusion::molteni_pair(dhc, rho_a, rho_b, h_ab, h_ba, m_a, m_b, r_ab, grad, eta2)
+        };
+        let (da, db) = match prm.diffusion {
+            DensityDiffusion::None => (0.0, 0.0),
+            DensityDiffusion::Molteni => molteni(0.0, 0.0),
+            DensityDiffusion::Fourtakas => {
+                let gr = prm.gravity.dot(r_ab);
+                let h = &d.hydrostatic;
+                molteni(h.difference(gr), h.difference(-gr))
+            }
+            DensityDiffusion::Antuono => {
+                let (ga, gb) = (&self.grad_rho[a], &self.grad_rho[b]);
+                let (da, db) = molteni(0.0, 0.0);
+                (
+                    da + diffusion::antuono_correction(dhc, ga, gb, m_b, rho_b, grad),
+                    db + diffusion::antuono_correction(dhc, gb, ga, m_a, rho_a, &-grad),
+                )
+            }
+        };
+        (m_b * c + da, m_a * c + db)
+    }
+
     /// The diffusivity of particle a's phase.
     fn diffusivity<const TWO_PHASE: bool>(&self, a: usize) -> Diffusivity {
         match (TWO_PHASE, self.f.kind[a], self.air) {
@@ -310,7 +350,7 @@ impl<const TWO_PHASE: bool, const DENSITY: bool> Visit for FluidSums<'_, '_, TWO
         let r = r2.sqrt();
         let fk = pairs.prm.kernel.f(r);
         let grad = r_ab * fk;
-        let (da, dxs) = pairs.momentum::<TWO_PHASE>(a, b, &r_ab, m, r, &grad);
+        let (da, dxs) = pairs.momentum::<TWO_PHASE>(a, b, &r_ab, m, r, &grad, pairs.f.mass[b]);
         self.acc += da;
         self.xs += dxs;
         if DENSITY {
@@ -348,8 +388,15 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
     // against 610 ns per particle-step on the dam break).
     if prm.air.is_some() {
         forces_of::<true>(&Pairs::new::<true>(prm, f, &[]), cells, acc, xsph_out)
-    } else {
+    } else if prm.pair_loop == PairLoop::Gather {
         forces_of::<false>(&Pairs::new::<false>(prm, f, &[]), cells, acc, xsph_out)
+    } else {
+        let out = Out {
+            acc,
+            xs: xsph_out,
+            dr: &mut [],
+        };
+        half_pass::<true, false>(&Pairs::new::<false>(prm, f, &[]), cells, out)
     }
 }
 
@@ -406,11 +453,18 @@ pub fn density_rate(
         drho.par_iter_mut()
             .enumerate()
             .for_each(|(a, d)| *d = pairs.density_sum::<true>(cells, a));
-    } else {
+    } else if prm.pair_loop == PairLoop::Gather {
         let pairs = Pairs::new::<false>(prm, f, grad_rho);
         drho.par_iter_mut()
             .enumerate()
             .for_each(|(a, d)| *d = pairs.density_sum::<false>(cells, a));
+    } else {
+        let out = Out {
+            acc: &mut [],
+            xs: &mut [],
+            dr: drho,
+        };
+        half_pass::<false, true>(&Pairs::new::<false>(prm, f, grad_rho), cells, out)
     }
 }
 
@@ -434,7 +488,7 @@ pub fn forces_and_density(
             xsph_out,
             drho,
         )
-    } else {
+    } else if prm.pair_loop == PairLoop::Gather {
         fused_of::<false>(
             &Pairs::new::<false>(prm, f, grad_rho),
             cells,
@@ -442,6 +496,13 @@ pub fn forces_and_density(
             xsph_out,
             drho,
         )
+    } else {
+        let out = Out {
+            acc,
+            xs: xsph_out,
+            dr: drho,
+        };
+        half_pass::<true, true>(&Pairs::new::<false>(prm, f, grad_rho), cells, out)
     }
 }
 
@@ -465,6 +526,223 @@ fn fused_of<const TWO_PHASE: bool>(
                 (Vec2::zeros(), Vec2::zeros(), dr)
             };
         });
+}
+
+// The single-phase passes take each pair once (Newton's third law) within a
+// block of cell rows (`CellList::blocks`): particle a visits the neighbours
+// b > a of its block and adds b's share of the pair to b itself, and gathers
+// alone from the other blocks, whose particles gather from a in turn. Each
+// block is one task that writes only its own particles, so there are no
+// atomics, and since the blocks follow from the particles and not from the
+// threads, neither do the sums' order nor their bits. The pair terms are those
+// of the gather: a pair of fluid particles evaluates `momentum` once with unit
+// mass (its terms are odd in a <-> b) and the density terms by `density_both`.
+// Two-phase runs keep the gather above.
+
+/// The outputs of a pass, cut into blocks (an unused one is empty).
+struct Out<'o> {
+    acc: &'o mut [Vec2],
+    xs: &'o mut [Vec2],
+    dr: &'o mut [f64],
+}
+
+impl<'o> Out<'o> {
+    fn split_at(self, k: usize) -> (Out<'o>, Out<'o>) {
+        fn cut<T>(s: &mut [T], k: usize) -> (&mut [T], &mut [T]) {
+            s.split_at_mut(if s.is_empty() { 0 } else { k })
+        }
+        let (acc0, acc1) = cut(self.acc, k);
+        let (xs0, xs1) = cut(self.xs, k);
+        let (dr0, dr1) = cut(self.dr, k);
+        (
+            Out {
+                acc: acc0,
+                xs: xs0,
+                dr: dr0,
+            },
+            Out {
+                acc: acc1,
+                xs: xs1,
+                dr: dr1,
+            },
+        )
+    }
+}
+
+/// The blocks `bounds[0]..bounds[1]`, ... in parallel, each with its part of
+/// `out`, by halving (no allocation).
+fn for_blocks(bounds: &[u32], out: Out, f: &(impl Fn(std::ops::Range<usize>, Out) + Sync)) {
+    match bounds.len() {
+        0 | 1 => {}
+        2 => f(bounds[0] as usize..bounds[1] as usize, out),
+        len => {
+            let mid = len / 2;
+            let (lo, hi) = out.split_at((bounds[mid] - bounds[0]) as usize);
+            rayon::join(
+                || for_blocks(&bounds[..=mid], lo, f),
+                || for_blocks(&bounds[mid..], hi, f),
+            );
+        }
+    }
+}
+
+/// A single-phase pass over the blocks: with MOMENTUM the acceleration and
+/// XSPH velocity of the fluid, with DENSITY the density rate (fluid, and DBC
+/// walls).
+fn half_pass<const MOMENTUM: bool, const DENSITY: bool>(pairs: &Pairs, cells: &CellList, out: Out) {
+    let (prm, f) = (pairs.prm, pairs.f);
+    for_blocks(&cells.blocks, out, &|block, out| {
+        let Out { acc, xs, dr } = out;
+        acc.fill(Vec2::zeros());
+        xs.fill(Vec2::zeros());
+        dr.fill(0.0);
+        let first = block.start;
+        for a in block.clone() {
+            let fluid_a = f.kind[a].is_fluid();
+            // A wall takes no acceleration, and without DBC no density, but
+            // it gives the later fluid of its block their share of the pair.
+            let outside = fluid_a || (DENSITY && pairs.dbc);
+            let sums = HalfSums::<MOMENTUM, DENSITY> {
+                pairs,
+                a,
+                fluid_a,
+                first,
+                acc: &mut *acc,
+                xs: &mut *xs,
+                dr: &mut *dr,
+                sum_acc: Vec2::zeros(),
+                sum_xs: Vec2::zeros(),
+                sum_dr: 0.0,
+            };
+            let s = cells.visit_half(f.pos, a, &block, pairs.s2, pairs.mirror, outside, sums);
+            let (sa, sx, sd) = (s.sum_acc, s.sum_xs, s.sum_dr);
+            let i = a - first;
+            if MOMENTUM {
+                acc[i] += sa;
+                xs[i] += sx;
+            }
+            if DENSITY {
+                dr[i] += sd;
+            }
+        }
+        if MOMENTUM {
+            for (i, a) in block.enumerate() {
+                if f.kind[a].is_fluid() {
+                    acc[i] += prm.gravity;
+                    xs[i] *= prm.xsph_eps;
+                }
+            }
+        }
+    });
+}
+
+/// The sums of particle a in a half-stencil pass, and its block's outputs for
+/// the shares of its later neighbours in the block.
+struct HalfSums<'p, 'a, const MOMENTUM: bool, const DENSITY: bool> {
+    pairs: &'p Pairs<'a>,
+    a: usize,
+    fluid_a: bool,
+    /// The block's first particle: `acc[b - first]` is b's.
+    first: usize,
+    acc: &'p mut [Vec2],
+    xs: &'p mut [Vec2],
+    dr: &'p mut [f64],
+    sum_acc: Vec2,
+    sum_xs: Vec2,
+    sum_dr: f64,
+}
+
+impl<const MOMENTUM: bool, const DENSITY: bool> HalfSums<'_, '_, MOMENTUM, DENSITY> {
+    /// a's share of the pair with b (a fluid; or a DBC wall with DENSITY).
+    #[inline(always)]
+    fn own(&mut self, b: usize, r_ab: &Vec2, m: bool, r: f64, grad: &Vec2) {
+        let (pairs, a) = (self.pairs, self.a);
+        if MOMENTUM && self.fluid_a {
+            let m_b = pairs.f.mass[b];
+            let (da, dxs) = pairs.momentum::<false>(a, b, r_ab, m, r, grad, m_b);
+            self.sum_acc += da;
+            self.sum_xs += dxs;
+        }
+        if DENSITY {
+            self.sum_dr += pairs.density::<false>(&pairs.water, a, b, r_ab, m, grad);
+        }
+    }
+
+    /// b's share of the pair with a, added into the block's outputs.
+    #[inline(always)]
+    fn theirs(&mut self, b: usize, r_ab: &Vec2, r: f64, grad: &Vec2) {
+        let (pairs, a) = (self.pairs, self.a);
+        let j = b - self.first;
+        let (r_ba, grad_ba) = (-r_ab, -grad);
+        if MOMENTUM && pairs.f.kind[b].is_fluid() {
+            let m_a = pairs.f.mass[a];
+            let (db, dxs) = pairs.momentum::<false>(b, a, &r_ba, false, r, &grad_ba, m_a);
+            self.acc[j] += db;
+            self.xs[j] += dxs;
+        }
+        if DENSITY {
+            self.dr[j] += pairs.density::<false>(&pairs.water, b, a, &r_ba, false, &grad_ba);
+        }
+    }
+}
+
+impl<const MOMENTUM: bool, const DENSITY: bool> Visit for HalfSums<'_, '_, MOMENTUM, DENSITY> {
+    /// A neighbour of another block, or an image: a's share only.
+    #[inline(always)]
+    fn visit(&mut self, b: usize, r_ab: Vec2, r2: f64, m: bool) {
+        let fluid_b = self.pairs.f.kind[b].is_fluid();
+        if (b == self.a && !m) || !(self.fluid_a || fluid_b) {
+            return;
+        }
+        let r = r2.sqrt();
+        let grad = r_ab * self.pairs.prm.kernel.f(r);
+        self.own(b, &r_ab, m, r, &grad);
+    }
+}
+
+impl<const MOMENTUM: bool, const DENSITY: bool> VisitHalf for HalfSums<'_, '_, MOMENTUM, DENSITY> {
+    /// A later neighbour of the block: the pair once, for both.
+    #[inline(always)]
+    fn visit_both(&mut self, b: usize, r_ab: Vec2, r2: f64) {
+        let (pairs, a) = (self.pairs, self.a);
+        let fluid_b = pairs.f.kind[b].is_fluid();
+        let dbc = pairs.dbc;
+        let r = r2.sqrt();
+        let grad = r_ab * pairs.prm.kernel.f(r);
+        match (self.fluid_a, fluid_b) {
+            (true, true) => {
+                if MOMENTUM {
+                    let (u, x) = pairs.momentum::<false>(a, b, &r_ab, false, r, &grad, 1.0);
+                    let (m_a, m_b) = (pairs.f.mass[a], pairs.f.mass[b]);
+                    self.sum_acc += u * m_b;
+                    self.sum_xs += x * m_b;
+                    let j = b - self.first;
+                    self.acc[j] -= u * m_a;
+                    self.xs[j] -= x * m_a;
+                }
+                if DENSITY {
+                    let (da, db) = pairs.density_both(a, b, &r_ab, &grad);
+                    self.sum_dr += da;
+                    self.dr[b - self.first] += db;
+                }
+            }
+            // Fluid and wall: the fluid's share, and a DBC wall's density.
+            (true, false) => {
+                self.own(b, &r_ab, false, r, &grad);
+                if DENSITY && dbc {
+                    let j = b - self.first;
+                    self.dr[j] += pairs.density::<false>(&pairs.water, b, a, &-r_ab, false, &-grad);
+                }
+            }
+            (false, true) => {
+                if DENSITY && dbc {
+                    self.own(b, &r_ab, false, r, &grad);
+                }
+                self.theirs(b, &r_ab, r, &grad);
+            }
+            (false, false) => {}
+        }
+    }
 }
 
 /// Renormalised density gradients of the fluid (Antuono et al. 2010), over

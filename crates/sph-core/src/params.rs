@@ -25,6 +25,7 @@ pub struct Params {
     pub cfl_force: f64,
     pub cfl_visc: f64,
     pub scheme: Scheme,
+    pub pair_loop: crate::config::PairLoop,
     /// Verlet: one step in this many is an Euler step.
     pub verlet_euler_every: u64,
     /// Expected fastest flow speed (used for c0 and the low-c0 warning).
@@ -236,6 +237,7 @@ impl Params {
             cfl_force: case.time.cfl_force,
             cfl_visc: case.time.cfl_visc,
             scheme: case.time.scheme,
+            pair_loop: case.resolution.pair_loop,
             verlet_euler_every: case.time.verlet_euler_every,
             max_speed: case.max_speed(),
             damping: crate::damping::zones(case),

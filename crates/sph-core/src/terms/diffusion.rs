@@ -13,6 +13,32 @@
 
 use crate::particles::Vec2;
 
+/// Both shares of the [`molteni`] term of one pair (a from b, b from a), with
+/// the hydrostatic parts `drho_h_ab` (at r_ab) and `drho_h_ba` (at r_ba = -r_ab):
+/// r_ab . grad W_ab is even in a <-> b, so one division serves both,
+///     m_b / ((r^2 + eta^2) rho_b) = m_b rho_a / ((r^2 + eta^2) rho_a rho_b).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub fn molteni_pair(
+    delta_h_c0: f64,
+    rho_a: f64,
+    rho_b: f64,
+    drho_h_ab: f64,
+    drho_h_ba: f64,
+    m_a: f64,
+    m_b: f64,
+    r_ab: &Vec2,
+    grad: &Vec2,
+    eta2: f64,
+) -> (f64, f64) {
+    let r2 = r_ab.norm_squared();
+    let k = 2.0 * delta_h_c0 * r_ab.dot(grad) / ((r2 + eta2) * rho_a * rho_b);
+    (
+        k * (rho_a - rho_b - drho_h_ab) * m_b * rho_a,
+        k * (rho_b - rho_a - drho_h_ba) * m_a * rho_b,
+    )
+}
+
 /// Molteni & Colagrossi pair term; `drho_h` is the hydrostatic part to remove
 /// (0 for the plain form): rho_a - rho_b - drho_h.
 #[inline]
@@ -130,6 +156,19 @@ pub fn renormalised_gradient(m: [f64; 4], g: Vec2) -> Vec2 {
 mod tests {
     use super::*;
     use crate::kernel::{Kernel, KernelKind};
+
+    /// The pair form gives both particles' [`molteni`] terms.
+    #[test]
+    fn molteni_pair_matches_both_sides() {
+        let (r, grad) = (Vec2::new(0.011, -0.004), Vec2::new(-3.1, 1.2));
+        let (ra, rb, ma, mb) = (1003.0, 998.5, 0.1, 0.12);
+        let (ha, hb) = (0.7, -0.69);
+        let (da, db) = molteni_pair(2.5, ra, rb, ha, hb, ma, mb, &r, &grad, 1e-6);
+        let a = molteni(2.5, ra, rb, ha, mb, &r, &grad, 1e-6);
+        let b = molteni(2.5, rb, ra, hb, ma, &-r, &-grad, 1e-6);
+        assert!((da / a - 1.0).abs() < 1e-13 && (db / b - 1.0).abs() < 1e-13);
+        assert!(a.abs() > 1e-3 && b.abs() > 1e-3);
+    }
 
     /// On a lattice, the renormalised gradient of a linear field is exact.
     /// The series form of the hydrostatic difference against the pow form.
