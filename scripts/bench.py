@@ -6,7 +6,8 @@ counts for the dam break and the wedge, then chart the result.
 For each scene at about 1e4, 1e5, 1e6 and 4e6 particles (up to --max) and each
 thread count from 1 to the cores available, `sph bench` times a whole step and,
 separately, the neighbour search, the interaction passes and the bare kernel
-sum (medians of --steps repetitions, after 20 warm-up steps). Writes
+sum as a gather and over the half stencil of the default pair loop (medians of
+--steps rounds, each a step and each piece once, after 20 warm-up steps). Writes
 out_dir/<scene>.csv, and to --figures (default out_dir):
   bench_cost.png     ns per particle-step against particle count, per piece;
   bench_scaling.png  speedup and parallel efficiency against threads (as the
@@ -81,6 +82,7 @@ def chart_cost(rows, path):
             ("step_ns", "whole step", "o", "C0"),
             ("interactions_ns", "interaction passes", "s", "C2"),
             ("bare_ns", "bare kernel sum", "^", "C4"),
+            ("bare_half_ns", "bare sum, each pair once", "<", "C5"),
             ("search_ns", "neighbour search", "v", "C3"),
         ]:
             for t in sorted({r["threads"] for r in rows}):
@@ -135,15 +137,16 @@ def table(rows):
     # Karp-Flatt: the serial fraction e = (1/S - 1/p) / (1 - 1/p) that explains
     # the measured speedup S on p threads (it also counts memory-bandwidth limits).
     print("| scene | particles | threads | ns/particle-step | particle-steps/s per core | speedup | efficiency | "
-          "Karp-Flatt serial fraction | step / bare | search ns | bytes/particle |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "Karp-Flatt serial fraction | step / bare | step / half bare | search ns | bytes/particle |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in sorted(rows, key=lambda r: (r["case"], r["particles"], r["threads"])):
         base = one.get((r["case"], r["particles"]))
         s = base / r["step_ns"] if base else float("nan")
         p = r["threads"]
         kf = f"{(1 / s - 1 / p) / (1 - 1 / p):.3f}" if p > 1 else "-"
         print(f"| {r['case']} | {r['particles']:.0f} | {p:.0f} | {r['step_ns']:.0f} | {r['per_core']:.3g} | "
-              f"{s:.2f} | {s / p:.2f} | {kf} | {r['step_over_bare']:.2f} | {r['search_ns']:.1f} | "
+              f"{s:.2f} | {s / p:.2f} | {kf} | {r['step_over_bare']:.2f} | {r['step_over_bare_half']:.2f} | "
+              f"{r['search_ns']:.1f} | "
               f"{r['heap_bytes_per_particle']:.0f} |")
 
 

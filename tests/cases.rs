@@ -458,6 +458,33 @@ fn the_half_pair_loop_matches_the_gather() {
     }
 }
 
+/// The bare kernel sum over the half stencil (the floor `sph bench` reports
+/// for the default pair loop) is the gather's sum, on a scene with walls and
+/// one with a body and a symmetry plane.
+#[test]
+fn the_half_bare_sum_is_the_gather_sum() {
+    for (file, sets) in [
+        ("dam_break.toml", vec!["resolution.dx=0.05"]),
+        ("wedge.toml", vec!["resolution.dx=0.005"]),
+    ] {
+        let mut sim = Simulation::new(&common::load(file, &sets)).unwrap();
+        for _ in 0..20 {
+            sim.step().unwrap();
+        }
+        let (mut gather, mut half) = (Vec::new(), Vec::new());
+        sim.bare_kernel_sum(&mut gather);
+        sim.bare_half_kernel_sum(&mut half);
+        assert_eq!(gather.len(), half.len());
+        let worst = gather
+            .iter()
+            .zip(&half)
+            .map(|(g, h)| (g - h).abs() / g)
+            .fold(0.0, f64::max);
+        assert!(gather.iter().all(|g| *g > 0.0));
+        assert!(worst < 1e-12, "{file}: sums differ by {worst:e}");
+    }
+}
+
 /// The same steps on one thread and on two give identical bits.
 #[test]
 fn results_do_not_depend_on_the_thread_count() {

@@ -1,11 +1,14 @@
 //! `sph bench`: time a case's step and its pieces over particle counts and
 //! thread counts, and write one CSV row per (resolution, threads).
 //!
-//! Each piece is timed on its own, repeatedly, at the same state: the whole
-//! step (which advances the state), the neighbour search (cell binning and the
-//! reorder), the cell binning alone (once the step's one serial phase), the
-//! interaction passes, and the bare kernel sum (the floor of any pass over
-//! neighbours). Medians are reported, since the machines are shared. Memory:
+//! Each round times the whole step (which advances the state), then each piece
+//! on its own at the state the step left: the neighbour search (cell binning
+//! and the reorder), the cell binning alone (once the step's one serial
+//! phase), the interaction passes, and the bare kernel sum (the floor of any
+//! pass over neighbours), as a gather and over the default pair loop's half
+//! stencil, each pair of a block once (the floor of its passes). Medians over
+//! the rounds are reported, and the step's ratios to the bare sums as the
+//! medians of the rounds' ratios, since the machines are shared. Memory:
 //! the solver's heap bytes per particle, and the process's resident memory
 //! now and at its peak (the peak includes the scene build's transients, and
 //! every earlier point of the same run).
@@ -28,18 +31,12 @@ pub struct BenchOptions<'a> {
 
 pub const HEADER: &str = "case,dx,particles,fluid,threads,steps,step_ns,search_ns,cell_build_ns,\
 interactions_ns,bare_ns,step_over_bare,cell_build_fraction,particle_steps_per_s,per_core,\
-heap_bytes_per_particle,rss_mib,peak_rss_mib,build_s";
+heap_bytes_per_particle,rss_mib,peak_rss_mib,build_s,bare_half_ns,step_over_bare_half";
 
-/// Median of the wall time of `n` calls of `f`, in seconds.
-fn median_time(n: usize, mut f: impl FnMut() -> Result<()>) -> Result<f64> {
-    let mut t = Vec::with_capacity(n);
-    for _ in 0..n {
-        let t0 = Instant::now();
-        f()?;
-        t.push(t0.elapsed().as_secs_f64());
-    }
-    t.sort_by(f64::total_cmp);
-    Ok(t[t.len() / 2])
+/// The median of `v` (which it sorts).
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
 }
 
 /// A memory figure of this process from /proc/self/status (Linux), in MiB:
@@ -115,26 +112,33 @@ fn measure(case: &sph_core::Case, dx: f64, threads: usize, o: &BenchOptions) -> 
     for _ in 0..o.warmup {
         sim.step()?;
     }
-    let step = median_time(o.steps, || Ok(sim.step()?))?;
-    // The pieces repeat at the state the steps left (they do not advance it).
-    let reps = o.steps.clamp(3, 20);
-    let search = median_time(reps, || {
-        sim.bench_neighbour_search();
-        Ok(())
-    })?;
-    let cell_build = median_time(reps, || {
-        sim.bench_cell_build();
-        Ok(())
-    })?;
-    let inter = median_time(reps, || {
-        sim.bench_interactions();
-        Ok(())
-    })?;
+    // Each round times one step (which advances the state), then each piece
+    // once at the state it left (they do not advance it): a shared machine's
+    // drifts then fall on all alike, and the ratios are taken round by round.
+    let mut t: Vec<Vec<f64>> = (0..6).map(|_| Vec::with_capacity(o.steps)).collect();
     let mut sums = Vec::new();
-    let bare = median_time(reps, || {
-        sim.bare_kernel_sum(&mut sums);
-        Ok(())
-    })?;
+    let timed = |f: &mut dyn FnMut()| {
+        let t0 = Instant::now();
+        f();
+        t0.elapsed().as_secs_f64()
+    };
+    for _ in 0..o.steps {
+        let t0 = Instant::now();
+        sim.step()?;
+        t[0].push(t0.elapsed().as_secs_f64());
+        t[1].push(timed(&mut || sim.bench_neighbour_search()));
+        t[2].push(timed(&mut || sim.bench_cell_build()));
+        t[3].push(timed(&mut || sim.bench_interactions()));
+        t[4].push(timed(&mut || sim.bare_kernel_sum(&mut sums)));
+        t[5].push(timed(&mut || sim.bare_half_kernel_sum(&mut sums)));
+    }
+    let ratio = |k: usize| {
+        let mut r: Vec<f64> = t[0].iter().zip(&t[k]).map(|(s, p)| s / p).collect();
+        median(&mut r)
+    };
+    let (over_bare, over_half) = (ratio(4), ratio(5));
+    let [step, search, cell_build, inter, bare, bare_half] =
+        std::array::from_fn(|k| median(&mut t[k]));
     let ns = |s: f64| s * 1e9 / n as f64;
     let rate = n as f64 / step;
     let heap = sim.heap_bytes() as f64 / n as f64;
@@ -149,13 +153,13 @@ fn measure(case: &sph_core::Case, dx: f64, threads: usize, o: &BenchOptions) -> 
         ns(search),
         ns(inter),
         ns(bare),
-        step / bare,
+        over_bare,
         binning,
         rate,
         heap
     );
     Ok(format!(
-        "{},{dx},{n},{fluid},{threads},{},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3},{:.4},{:.4e},{:.4e},{:.1},{:.1},{:.1},{:.2}",
+        "{},{dx},{n},{fluid},{threads},{},{:.2},{:.2},{:.2},{:.2},{:.2},{:.3},{:.4},{:.4e},{:.4e},{:.1},{:.1},{:.1},{:.2},{:.2},{:.3}",
         case.scene.name,
         o.steps,
         ns(step),
@@ -163,13 +167,15 @@ fn measure(case: &sph_core::Case, dx: f64, threads: usize, o: &BenchOptions) -> 
         ns(cell_build),
         ns(inter),
         ns(bare),
-        step / bare,
+        over_bare,
         binning,
         rate,
         rate / threads as f64,
         heap,
         rss,
         peak,
-        build_s
+        build_s,
+        ns(bare_half),
+        over_half
     ))
 }

@@ -61,7 +61,7 @@ enum Cmd {
         /// Thread counts, comma-separated (default: 1 to all cores).
         #[arg(long, value_delimiter = ',')]
         threads: Vec<usize>,
-        /// Timed steps per point (the median is reported).
+        /// Timed rounds per point, each a step and each piece once (medians are reported).
         #[arg(long, default_value_t = 20)]
         steps: usize,
         /// Untimed steps first.

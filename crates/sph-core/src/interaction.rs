@@ -636,6 +636,53 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool>(pairs: &Pairs, cells: &C
     });
 }
 
+/// The floor of a pass that takes each pair once: [`half_pass`]'s loop over
+/// the same blocks summing only kernel values, sum_b W_ab, into `out` (the
+/// same sums as the gather's `Simulation::bare_kernel_sum`, in another order).
+pub fn bare_half_sum(prm: &Params, cells: &CellList, pos: &[Vec2], out: &mut [f64]) {
+    struct Sum<'p> {
+        kernel: crate::kernel::Kernel,
+        first: usize,
+        out: &'p mut [f64],
+        sum: f64,
+    }
+    impl Visit for Sum<'_> {
+        #[inline(always)]
+        fn visit(&mut self, _: usize, _: Vec2, r2: f64, _: bool) {
+            self.sum += self.kernel.w(r2.sqrt());
+        }
+    }
+    impl VisitHalf for Sum<'_> {
+        #[inline(always)]
+        fn visit_both(&mut self, b: usize, _: Vec2, r2: f64) {
+            let w = self.kernel.w(r2.sqrt());
+            self.sum += w;
+            self.out[b - self.first] += w;
+        }
+    }
+    let (s2, mirror) = (prm.kernel.support().powi(2), prm.mirror.as_ref());
+    let out = Out {
+        acc: &mut [],
+        xs: &mut [],
+        dr: out,
+    };
+    for_blocks(&cells.blocks, out, &|block, out| {
+        let (dr, first) = (out.dr, block.start);
+        dr.fill(0.0);
+        for a in block.clone() {
+            let sum = Sum {
+                kernel: prm.kernel,
+                first,
+                out: &mut *dr,
+                // a itself (r = 0), which the half loop does not visit.
+                sum: prm.kernel.w(0.0),
+            };
+            let s = cells.visit_half(pos, a, &block, s2, mirror, true, sum).sum;
+            dr[a - first] += s;
+        }
+    });
+}
+
 /// The sums of particle a in a half-stencil pass, and its block's outputs for
 /// the shares of its later neighbours in the block.
 struct HalfSums<'p, 'a, const MOMENTUM: bool, const DENSITY: bool> {

@@ -691,6 +691,13 @@ impl Simulation {
         });
     }
 
+    /// The same sums over the blocks of the default pair loop, each pair of a
+    /// block once (`interaction::bare_half_sum`): the floor of its passes.
+    pub fn bare_half_kernel_sum(&self, out: &mut Vec<f64>) {
+        out.resize(self.particles.len(), 0.0);
+        interaction::bare_half_sum(&self.params, &self.cells, &self.particles.pos, out);
+    }
+
     /// Heap bytes held by the solver's arrays (particles, scratch, cell list,
     /// wall states): the memory a run needs per particle, without output.
     pub fn heap_bytes(&self) -> usize {
