@@ -245,21 +245,28 @@ impl CellList {
             }
         }
         if let Some(m) = mirror {
-            // Images near x are images of particles near the image of x.
-            if (x.x - m.x0).powi(2) < s2 {
-                let xi = m.image(x);
-                for range in self.neighbour_ranges_of_point(&xi) {
-                    for b in range {
-                        let r = x - m.image(&pos[b]);
-                        let r2 = r.norm_squared();
-                        if r2 < s2 {
-                            f.visit(b, r, r2, true);
-                        }
+            self.visit_images(pos, x, s2, m, &mut f);
+        }
+        f
+    }
+
+    /// The images across `m` closer to `x` than sqrt(s2), to `f.visit` with
+    /// the flag `true`: images near x are images of particles near the image
+    /// of x.
+    #[inline(always)]
+    fn visit_images<V: Visit>(&self, pos: &[Vec2], x: &Vec2, s2: f64, m: &Mirror, f: &mut V) {
+        if (x.x - m.x0).powi(2) < s2 {
+            let xi = m.image(x);
+            for range in self.neighbour_ranges_of_point(&xi) {
+                for b in range {
+                    let r = x - m.image(&pos[b]);
+                    let r2 = r.norm_squared();
+                    if r2 < s2 {
+                        f.visit(b, r, r2, true);
                     }
                 }
             }
         }
-        f
     }
 
     /// The pairs of particle a (sorted index) over the stencil of its cell,
@@ -310,18 +317,7 @@ impl CellList {
             }
         }
         if let (true, Some(m)) = (outside, mirror) {
-            if (x.x - m.x0).powi(2) < s2 {
-                let xi = m.image(x);
-                for range in self.neighbour_ranges_of_point(&xi) {
-                    for b in range {
-                        let r = x - m.image(&pos[b]);
-                        let r2 = r.norm_squared();
-                        if r2 < s2 {
-                            f.visit(b, r, r2, true);
-                        }
-                    }
-                }
-            }
+            self.visit_images(pos, x, s2, m, &mut f);
         }
         f
     }
