@@ -99,6 +99,7 @@ fn force_history(out: &Path) -> (Vec<f64>, Vec<f64>) {
 /// measured 33.5 %). `python scripts/wedge_domain.py` adds zones relaxing to
 /// rest (6.5 %).
 #[test]
+#[ignore = "long validation: bash scripts/validate.sh"]
 fn a_small_sea_with_damping_zones_gives_the_large_seas_force() {
     let run = |name: &str, set: &[&str]| {
         let mut all = vec!["resolution.dx=0.005", "output.series_every=1"];

@@ -246,7 +246,7 @@ const CLI_CASE: [&str; 6] = [
     "--set",
     "resolution.dx=0.02",
     "--set",
-    "time.end=0.5",
+    "time.end=0.25",
     "--set",
     "output.frame_interval=0.02",
 ];

@@ -332,6 +332,7 @@ fn bubble_centroid(sim: &Simulation) -> (f64, f64) {
 /// water's viscosity is high, Re = 35) the centroid lags by 4.4 % at t = 1 and
 /// the peak velocity by 14 %.
 #[test]
+#[ignore = "long validation: bash scripts/validate.sh"]
 fn rising_bubble_follows_hysing_test_case_2() {
     let case = common::load("rising_bubble.toml", &[]);
     let mut sim = Simulation::new(&case).unwrap();

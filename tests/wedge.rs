@@ -221,6 +221,7 @@ fn pressure_noise_is_below_ten_percent() {
 /// modified-Logvinovich peak and the jet-root bound kappa^2 (5 % margin for the
 /// bin average), and the keel Cp is within 25 % of 2 kappa.
 #[test]
+#[ignore = "long validation: bash scripts/validate.sh"]
 fn twenty_degrees_lies_between_the_bounds() {
     let w = run("wedge20", &["body.deadrise_deg=20"]);
     let prof = cp_profile(&w.cp, 0.3 * w.end, w.end, -1.0, 0.7, 0.1);
