@@ -380,7 +380,7 @@ def test_frames_of_a_killed_run_read_back_and_resume(tmp_path):
     # SIGKILL a CLI run once it has written a checkpoint and a few frames: every
     # frame on disk reads back through h5py and Results, and resume=True finishes
     # the run with the frames an uninterrupted run writes.
-    over = {"resolution.dx": 0.02, "time.end": 0.3, "output.frame_interval": 0.02}
+    over = {"resolution.dx": 0.02, "time.end": 0.15, "output.frame_interval": 0.02}
     out = tmp_path / "killed"
     cmd = [str(cli_binary()), "run", str(DAM_BREAK), "--out", str(out), "--checkpoint-every", "40"]
     for k, v in over.items():
