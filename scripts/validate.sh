@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The long validation runs kept out of CI to hold it under 20 minutes: the
-# tests marked #[ignore = "long validation ..."] (each one also prints its
-# figures), run with the same build as the test suite. About 5 minutes on two
-# cores after `bash scripts/test.sh`.
+# The long validation runs kept out of CI to shorten it (CI took 22 to 28
+# minutes with them out): the tests marked #[ignore = "long validation ..."]
+# (each one also prints its figures), run with the same build as the test
+# suite. 5.5 minutes on two cores after `bash scripts/test.sh`, 327 s of it the
+# three tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/env.sh
