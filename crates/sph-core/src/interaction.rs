@@ -262,9 +262,8 @@ impl<'a> Pairs<'a> {
             DensityDiffusion::None => (0.0, 0.0),
             DensityDiffusion::Molteni => molteni(0.0, 0.0),
             DensityDiffusion::Fourtakas => {
-                let gr = prm.gravity.dot(r_ab);
-                let h = &d.hydrostatic;
-                molteni(h.difference(gr), h.difference(-gr))
+                let (h_ab, h_ba) = d.hydrostatic.both_ways(prm.gravity.dot(r_ab));
+                molteni(h_ab, h_ba)
             }
             DensityDiffusion::Antuono => {
                 let (ga, gb) = (&self.grad_rho[a], &self.grad_rho[b]);
