@@ -168,7 +168,7 @@ impl<'a> Pairs<'a> {
         } else {
             f.p[b]
         };
-        let mut acc = if self.riemann && fluid_b && kb != ka {
+        let mut acc = if TWO_PHASE && self.riemann && fluid_b && kb != ka {
             let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
             pressure::interface(m_b, p_a, p_b, rho_a, rho_b, z_a, z_b, grad)
         } else {
@@ -208,7 +208,7 @@ impl<'a> Pairs<'a> {
         let (fluid_a, fluid_b) = (ka.is_fluid(), kb.is_fluid());
         let (m_b, rho_a, rho_b) = (f.mass[b], f.rho[a], f.rho[b]);
         let v_ab = f.vel[a] - seen(&f.vel[b], m, mirror);
-        let mut dr = if self.riemann && fluid_a && fluid_b && kb != ka {
+        let mut dr = if TWO_PHASE && self.riemann && fluid_a && fluid_b && kb != ka {
             let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
             continuity::continuity_interface(rho_a, m_b, rho_b, z_a, z_b, &v_ab, grad)
         } else if TWO_PHASE {
@@ -761,10 +761,14 @@ impl<const MOMENTUM: bool, const DENSITY: bool> VisitHalf for HalfSums<'_, '_, M
                     let (u, x) = pairs.momentum::<false>(a, b, &r_ab, false, r, &grad, 1.0);
                     let (m_a, m_b) = (pairs.f.mass[a], pairs.f.mass[b]);
                     self.sum_acc += u * m_b;
-                    self.sum_xs += x * m_b;
                     let j = b - self.first;
                     self.acc[j] -= u * m_a;
-                    self.xs[j] -= x * m_a;
+                    // Skipped when XSPH is off: x is then zero, but the
+                    // compiler cannot tell (1 % of the dam break's instructions).
+                    if pairs.use_xsph {
+                        self.sum_xs += x * m_b;
+                        self.xs[j] -= x * m_a;
+                    }
                 }
                 if DENSITY {
                     let (da, db) = pairs.density_both(a, b, &r_ab, &grad);
