@@ -148,7 +148,15 @@ pub fn check_state(
         |i: usize| (p.kind[i].is_fluid() && !bounds.contains(&p.pos[i])).then(|| p.vel[i].norm());
     let fails =
         |i: usize| non_finite(i).is_some() || out_of_band(i).is_some() || through_wall(i).is_some();
-    if !(0..p.len()).into_par_iter().any(fails) {
+    // Asked chunk by chunk: rayon's `any` polls a shared flag per item, which
+    // per particle cost more than the checks (3 % of the dam break's
+    // instructions per step, for the two checks of a step).
+    const CHUNK: usize = 4096;
+    let n = p.len();
+    let any_fails = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .any(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).any(fails));
+    if !any_fails {
         return Ok(());
     }
     let report =
