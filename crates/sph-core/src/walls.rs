@@ -18,7 +18,8 @@
 //! Tait-with-hydrostatic-correction does).
 
 use crate::body::Kinematics;
-use crate::cells::CellList;
+use crate::cells::{CellList, Mirror, Visit};
+use crate::kernel::Kernel;
 use crate::params::Params;
 use crate::particles::{Kind, Vec2};
 use rayon::prelude::*;
@@ -31,6 +32,51 @@ pub struct WallState {
     pub ghost: Vec2,
     /// The pressure the wall shows the air (two-phase runs; else `p`).
     pub p_air: f64,
+}
+
+/// The kernel-weighted sums of one wall particle over its fluid neighbours
+/// (the water's, and the air's apart), as a neighbour visitor that the loop
+/// inlines (`cells::Visit`): as a closure it was called per neighbour, and
+/// inlined, the dam break's step takes 1 % fewer instructions.
+struct Sums<'a> {
+    kernel: Kernel,
+    mirror: Option<&'a Mirror>,
+    vel: &'a [Vec2],
+    kind: &'a [Kind],
+    p: &'a [f64],
+    rho: &'a [f64],
+    sw: f64,
+    spw: f64,
+    srw: Vec2,
+    svw: Vec2,
+    sw_a: f64,
+    spw_a: f64,
+    srw_a: Vec2,
+}
+
+impl Visit for Sums<'_> {
+    #[inline(always)]
+    fn visit(&mut self, f: usize, r_wf: Vec2, r2: f64, m: bool) {
+        let kf = self.kind[f];
+        if !kf.is_fluid() {
+            return;
+        }
+        let wk = self.kernel.w(r2.sqrt());
+        self.svw += match (m, self.mirror) {
+            (true, Some(mi)) => mi.image_vel(&self.vel[f]),
+            _ => self.vel[f],
+        } * wk;
+        let (p, rho) = (self.p[f], self.rho[f]);
+        if kf == Kind::Air {
+            self.sw_a += wk;
+            self.spw_a += p * wk;
+            self.srw_a += r_wf * (rho * wk);
+        } else {
+            self.sw += wk;
+            self.spw += p * wk;
+            self.srw += r_wf * (rho * wk);
+        }
+    }
 }
 
 /// Wall pressure, density and ghost velocity by Adami extrapolation, written to
@@ -56,32 +102,33 @@ pub fn adami_extrapolate(
             Kind::Wall => Vec2::zeros(),
             Kind::Body => body.acceleration_at(&pos[w]),
         };
-        let (mut sw, mut spw) = (0.0, 0.0);
-        let mut srw = Vec2::zeros();
-        let mut svw = Vec2::zeros();
-        // The air's sums, kept apart (two-phase runs).
-        let (mut sw_a, mut spw_a) = (0.0, 0.0);
-        let mut srw_a = Vec2::zeros();
         let mirror = prm.mirror.as_ref();
-        cells.for_each_neighbour(pos, &pos[w], s2, mirror, |f, r_wf, r2, m| {
-            if !kind[f].is_fluid() {
-                return;
-            }
-            let wk = prm.kernel.w(r2.sqrt());
-            svw += match (m, mirror) {
-                (true, Some(mi)) => mi.image_vel(&vel[f]),
-                _ => vel[f],
-            } * wk;
-            if kind[f] == Kind::Air {
-                sw_a += wk;
-                spw_a += p[f] * wk;
-                srw_a += r_wf * (rho[f] * wk);
-            } else {
-                sw += wk;
-                spw += p[f] * wk;
-                srw += r_wf * (rho[f] * wk);
-            }
-        });
+        let sums = Sums {
+            kernel: prm.kernel,
+            mirror,
+            vel,
+            kind,
+            p,
+            rho,
+            sw: 0.0,
+            spw: 0.0,
+            srw: Vec2::zeros(),
+            svw: Vec2::zeros(),
+            // The air's sums, kept apart (two-phase runs).
+            sw_a: 0.0,
+            spw_a: 0.0,
+            srw_a: Vec2::zeros(),
+        };
+        let Sums {
+            mut sw,
+            mut spw,
+            mut srw,
+            svw,
+            sw_a,
+            spw_a,
+            srw_a,
+            ..
+        } = cells.visit_neighbours(pos, &pos[w], s2, mirror, sums);
         let gw = g - acc_wall;
         // With no water near, the wall shows the air's pressure to both (and the
         // other way round), so a wall is never at zero pressure beside fluid.
