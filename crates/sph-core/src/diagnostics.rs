@@ -148,9 +148,9 @@ pub fn check_state(
         |i: usize| (p.kind[i].is_fluid() && !bounds.contains(&p.pos[i])).then(|| p.vel[i].norm());
     let fails =
         |i: usize| non_finite(i).is_some() || out_of_band(i).is_some() || through_wall(i).is_some();
-    // Asked chunk by chunk: rayon's `any` polls a shared flag per item, which
-    // per particle cost more than the checks (3 % of the dam break's
-    // instructions per step, for the two checks of a step).
+    // Asked chunk by chunk: rayon's `any` polls a shared flag per item.
+    // Chunked, the dam break's step takes 0.3 % fewer instructions (1 % with
+    // the Verlet scheme).
     const CHUNK: usize = 4096;
     let n = p.len();
     let any_fails = (0..n.div_ceil(CHUNK))
