@@ -3,18 +3,24 @@
 use crate::particles::{Kind, Particles, Vec2};
 use rayon::prelude::*;
 
+/// Particles per chunk of the passes below: fixed, so that the chunks (and a
+/// sum over them) do not depend on the number of threads.
+const CHUNK: usize = 4096;
+
+/// The index ranges of the chunks of 0..n, in parallel and in order.
+fn chunks(n: usize) -> impl IndexedParallelIterator<Item = std::ops::Range<usize>> {
+    (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(move |c| c * CHUNK..((c + 1) * CHUNK).min(n))
+}
+
 /// Sum over fixed-size chunks, then the chunk sums in order: the same bits for any
 /// number of threads (a plain parallel sum would depend on the work split).
 pub fn deterministic_sum<F>(n: usize, f: F) -> f64
 where
     F: Fn(usize) -> f64 + Sync,
 {
-    const CHUNK: usize = 4096;
-    let nchunk = n.div_ceil(CHUNK);
-    let partial: Vec<f64> = (0..nchunk)
-        .into_par_iter()
-        .map(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).map(&f).sum())
-        .collect();
+    let partial: Vec<f64> = chunks(n).map(|r| r.map(&f).sum()).collect();
     partial.iter().sum()
 }
 
@@ -151,12 +157,7 @@ pub fn check_state(
     // Asked chunk by chunk: rayon's `any` polls a shared flag per item.
     // Chunked, the dam break's step takes 0.3 % fewer instructions (1 % with
     // the Verlet scheme).
-    const CHUNK: usize = 4096;
-    let n = p.len();
-    let any_fails = (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .any(|c| (c * CHUNK..((c + 1) * CHUNK).min(n)).any(fails));
-    if !any_fails {
+    if !chunks(p.len()).any(|mut r| r.any(fails)) {
         return Ok(());
     }
     let report =
