@@ -168,6 +168,8 @@ impl<'a> Pairs<'a> {
         } else {
             f.p[b]
         };
+        // `riemann` already implies TWO_PHASE, but only the const lets the
+        // compiler drop the test from single-phase loops (2.4 % of the step).
         let mut acc = if TWO_PHASE && self.riemann && fluid_b && kb != ka {
             let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
             pressure::interface(m_b, p_a, p_b, rho_a, rho_b, z_a, z_b, grad)
