@@ -21,6 +21,7 @@ import argparse
 import csv
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -66,7 +67,7 @@ def main():
         sys.exit("--steps: must be at least 1")
     sets = args.set if args.set is not None else ["resolution.h_over_dx=1.4"]
     for tool in ("valgrind", "callgrind_annotate"):
-        if subprocess.run(["which", tool], capture_output=True).returncode != 0:
+        if shutil.which(tool) is None:
             sys.exit(f"{tool} not found: install Debian's valgrind package")
     if args.sph:
         sph = Path(args.sph)
