@@ -31,6 +31,7 @@ use crate::terms::{continuity, diffusion, pressure, surface_tension, viscosity, 
 use rayon::prelude::*;
 
 /// Read-only particle fields of the pass (sorted by cell).
+#[derive(Clone, Copy)]
 pub struct Fields<'a> {
     pub pos: &'a [Vec2],
     pub vel: &'a [Vec2],
@@ -104,6 +105,7 @@ fn viscous<const TWO_PHASE: bool>(
 }
 
 /// Constants of the pair terms, shared by the passes.
+#[derive(Clone, Copy)]
 struct Pairs<'a> {
     prm: &'a Params,
     f: &'a Fields<'a>,
@@ -593,6 +595,17 @@ fn for_blocks(bounds: &[u32], out: Out, f: &(impl Fn(std::ops::Range<usize>, Out
 fn half_pass<const MOMENTUM: bool, const DENSITY: bool>(pairs: &Pairs, cells: &CellList, out: Out) {
     let (prm, f) = (pairs.prm, pairs.f);
     for_blocks(&cells.blocks, out, &|block, out| {
+        // The block's own copy of the field slices and pair constants: read
+        // through the shared `&Pairs`, each pointer was loaded again after
+        // every store into a partner's sums, which the compiler cannot tell
+        // apart from them (2.0 % of the default step's instructions, 4.4 % of
+        // Verlet's; bit-identical results).
+        let fields = *f;
+        let local = Pairs {
+            f: &fields,
+            ..*pairs
+        };
+        let pairs = &local;
         let Out { acc, xs, dr } = out;
         acc.fill(Vec2::zeros());
         xs.fill(Vec2::zeros());
