@@ -411,6 +411,12 @@ fn the_half_pair_loop_matches_the_gather() {
             vec!["resolution.dx=0.005"],
             60,
         ),
+        (
+            "wedge (half, body), verlet",
+            "wedge.toml",
+            vec!["resolution.dx=0.005", "time.scheme=verlet"],
+            60,
+        ),
         ("free drop", "wedge_drop.toml", vec![], 40),
         (
             "dam break, no diffusion",

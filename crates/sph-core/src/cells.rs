@@ -52,6 +52,41 @@ pub trait Visit {
 /// share the visitor adds to b itself.
 pub trait VisitHalf: Visit {
     fn visit_both(&mut self, b: usize, r: Vec2, r2: f64);
+
+    /// Whether the loop hands the visitor each run of later neighbours whole
+    /// (`visit_both_run`) rather than one by one; only the visitors that
+    /// take a run several candidates at a time set it, since the two forms
+    /// compile differently.
+    const RUNS: bool = false;
+
+    /// The later neighbours of the block among the candidates `s..e` (none if
+    /// e <= s) of the point `x`: by default each one closer than sqrt(s2)
+    /// through `visit_both` ([`visit_both_each`]). A visitor may take the
+    /// run several candidates at a time instead (the interaction's lanes).
+    #[inline(always)]
+    fn visit_both_run(&mut self, pos: &[Vec2], x: &Vec2, s: usize, e: usize, s2: f64) {
+        visit_both_each(self, pos, x, s, e, s2)
+    }
+}
+
+/// The candidates `s..e` of `x` one by one: `visit_both` for each closer
+/// than sqrt(s2).
+#[inline(always)]
+pub fn visit_both_each<V: VisitHalf + ?Sized>(
+    v: &mut V,
+    pos: &[Vec2],
+    x: &Vec2,
+    s: usize,
+    e: usize,
+    s2: f64,
+) {
+    for (k, p) in pos[s..e.max(s)].iter().enumerate() {
+        let r = x - p;
+        let r2 = r.norm_squared();
+        if r2 < s2 {
+            v.visit_both(s + k, r, r2);
+        }
+    }
 }
 
 impl<F: FnMut(usize, Vec2, f64, bool)> Visit for F {
@@ -307,9 +342,13 @@ impl CellList {
                     f.visit(b, r, r2, false)
                 });
             }
-            near(lo.max(a + 1), hi.min(block.end), &mut |b, r, r2| {
-                f.visit_both(b, r, r2)
-            });
+            if V::RUNS {
+                f.visit_both_run(pos, x, lo.max(a + 1), hi.min(block.end), s2);
+            } else {
+                near(lo.max(a + 1), hi.min(block.end), &mut |b, r, r2| {
+                    f.visit_both(b, r, r2)
+                });
+            }
             if outside {
                 near(lo.max(block.end), hi, &mut |b, r, r2| {
                     f.visit(b, r, r2, false)

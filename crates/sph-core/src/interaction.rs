@@ -22,13 +22,15 @@
 //! density diffusion and XSPH act only between particles of one phase (across
 //! the interface they would smear the thousandfold density jump).
 
-use crate::cells::{CellList, Mirror, Visit, VisitHalf};
+use crate::cells::{visit_both_each, CellList, Mirror, Visit, VisitHalf};
 use crate::config::{DensityDiffusion, PairLoop, WallModel};
 use crate::eos::Tait;
+use crate::kernel::WendlandF;
 use crate::params::Params;
 use crate::particles::{Kind, Vec2};
 use crate::terms::{continuity, diffusion, pressure, surface_tension, viscosity, xsph};
 use rayon::prelude::*;
+use wide::f64x4;
 
 /// Read-only particle fields of the pass (sorted by cell).
 #[derive(Clone, Copy)]
@@ -120,6 +122,9 @@ struct Pairs<'a> {
     grad_rho: &'a [Vec2],
     /// The kernel support squared: a neighbour is closer than this.
     s2: f64,
+    /// The constants of the pairs taken [`L`] at a time, where the case
+    /// allows (`Lanes::of`).
+    lanes: Option<Lanes>,
 }
 
 impl<'a> Pairs<'a> {
@@ -139,6 +144,7 @@ impl<'a> Pairs<'a> {
             air: prm.air.map(|a| Diffusivity::of(prm, &a.eos)),
             grad_rho,
             s2: prm.kernel.support().powi(2),
+            lanes: if TWO_PHASE { None } else { Lanes::of(prm) },
         }
     }
 
@@ -611,6 +617,7 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool>(pairs: &Pairs, cells: &C
         xs.fill(Vec2::zeros());
         dr.fill(0.0);
         let first = block.start;
+        let zero = f64x4::ZERO;
         for a in block.clone() {
             let fluid_a = f.kind[a].is_fluid();
             // A wall takes no acceleration, and without DBC no density, but
@@ -627,9 +634,14 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool>(pairs: &Pairs, cells: &C
                 sum_acc: Vec2::zeros(),
                 sum_xs: Vec2::zeros(),
                 sum_dr: 0.0,
+                lanes_ax: zero,
+                lanes_ay: zero,
+                lanes_dr: zero,
             };
             let s = cells.visit_half(f.pos, a, &block, pairs.s2, pairs.mirror, outside, sums);
-            let (sa, sx, sd) = (s.sum_acc, s.sum_xs, s.sum_dr);
+            let lanes = |v: f64x4| v.reduce_add();
+            let sa = s.sum_acc + Vec2::new(lanes(s.lanes_ax), lanes(s.lanes_ay));
+            let (sx, sd) = (s.sum_xs, s.sum_dr + lanes(s.lanes_dr));
             let i = a - first;
             if MOMENTUM {
                 acc[i] += sa;
@@ -711,6 +723,10 @@ struct HalfSums<'p, 'a, const MOMENTUM: bool, const DENSITY: bool> {
     sum_acc: Vec2,
     sum_xs: Vec2,
     sum_dr: f64,
+    /// a's sums from the pairs taken [`L`] at a time, lane by lane.
+    lanes_ax: f64x4,
+    lanes_ay: f64x4,
+    lanes_dr: f64x4,
 }
 
 impl<const MOMENTUM: bool, const DENSITY: bool> HalfSums<'_, '_, MOMENTUM, DENSITY> {
@@ -762,6 +778,25 @@ impl<const MOMENTUM: bool, const DENSITY: bool> Visit for HalfSums<'_, '_, MOMEN
 }
 
 impl<const MOMENTUM: bool, const DENSITY: bool> VisitHalf for HalfSums<'_, '_, MOMENTUM, DENSITY> {
+    const RUNS: bool = MOMENTUM && DENSITY;
+
+    /// The later neighbours of a fluid particle in the fused pass, [`L`]
+    /// candidates at a time where the case allows; the last group ends at e
+    /// and its lanes before s are masked (so it must start in the block).
+    #[inline(always)]
+    fn visit_both_run(&mut self, pos: &[Vec2], x: &Vec2, s: usize, e: usize, s2: f64) {
+        match self.pairs.lanes {
+            Some(c) if self.fluid_a && e > s && e >= self.first + L => {
+                let mut k = s;
+                while k < e {
+                    self.lanes(&c, pos, x, (k.min(e - L), k), s2);
+                    k += L;
+                }
+            }
+            _ => visit_both_each(self, pos, x, s, e, s2),
+        }
+    }
+
     /// A later neighbour of the block: the pair once, for both.
     #[inline(always)]
     fn visit_both(&mut self, b: usize, r_ab: Vec2, r2: f64) {
@@ -806,6 +841,169 @@ impl<const MOMENTUM: bool, const DENSITY: bool> VisitHalf for HalfSums<'_, '_, M
                 self.theirs(b, &r_ab, r, &grad);
             }
             (false, false) => {}
+        }
+    }
+}
+
+// The fused pass (Verlet) takes the pairs of a fluid particle with its later
+// neighbours in the block L candidates at a time: the candidates of a row are
+// consecutive particles, so each field of a group is one load of L values,
+// and the pair terms are written once for all lanes with no branch on the
+// distance (lanes out of the support come out as zero), in `wide`'s f64x4
+// vectors. The lanes hold the pairs of two fluid particles, most of the
+// pairs; a wall neighbour, and a Fourtakas term outside its series' range,
+// go through `visit_both`. a's sums are kept per lane and added up at the
+// end, so their order (and bits) differ from the one-by-one loop, but not
+// between thread counts. Measured (README, Benchmarks): 0.89 of the Verlet
+// step; in the default scheme's two single passes the lanes were no faster
+// (the density pass has too little arithmetic per pair to pay for the lanes
+// out of the support), so those keep the one-by-one loop.
+
+/// Candidates per group (four f64 lanes: one AVX register, two SSE2 ones).
+const L: usize = 4;
+
+/// 1 in the lanes of the bits set in the index, else 0.
+const LANES_ON: [f64x4; 16] = {
+    let mut t = [f64x4::ZERO; 16];
+    let mut m = 0;
+    while m < 16 {
+        let (b0, b1, b2, b3) = (m & 1, (m >> 1) & 1, (m >> 2) & 1, (m >> 3) & 1);
+        t[m] = f64x4::new([b0 as f64, b1 as f64, b2 as f64, b3 as f64]);
+        m += 1;
+    }
+    t
+};
+
+/// The constants of the lane terms: the single-phase momentum of `momentum`
+/// with unit mass, and the density terms of `density_both`.
+#[derive(Clone, Copy)]
+struct Lanes {
+    f: WendlandF,
+    eta2: f64,
+    /// 4 nu (laminar viscosity; 0 without).
+    nu4: f64,
+    /// 2 alpha c0 h (artificial viscosity; 0 without).
+    art: f64,
+    /// 2 delta h c0 (density diffusion; 0 without).
+    dhc2: f64,
+    /// The Fourtakas form's hydrostatic difference.
+    hydrostatic: Option<diffusion::Hydrostatic>,
+    gravity: Vec2,
+}
+
+impl Lanes {
+    /// The lanes' constants, or None where a case needs terms they do not
+    /// have (XSPH, the Antuono diffusion, a kernel other than Wendland's).
+    fn of(prm: &Params) -> Option<Self> {
+        let f = prm.kernel.wendland_f()?;
+        if prm.xsph_eps > 0.0 || prm.diffusion == DensityDiffusion::Antuono {
+            return None;
+        }
+        let d = Diffusivity::of(prm, &prm.eos);
+        Some(Lanes {
+            f,
+            eta2: prm.eta2,
+            nu4: 4.0 * prm.nu,
+            art: 2.0 * prm.alpha * prm.eos.c0 * prm.h,
+            dhc2: match prm.diffusion {
+                DensityDiffusion::None => 0.0,
+                _ => 2.0 * d.delta_h_c0,
+            },
+            hydrostatic: (prm.diffusion == DensityDiffusion::Fourtakas).then_some(d.hydrostatic),
+            gravity: prm.gravity,
+        })
+    }
+}
+
+impl<const MOMENTUM: bool, const DENSITY: bool> HalfSums<'_, '_, MOMENTUM, DENSITY> {
+    /// One group: the candidates `start..start + L` of fluid particle a, of
+    /// which those from `lo` on are a's later neighbours in the block.
+    #[inline(always)]
+    fn lanes(&mut self, c: &Lanes, pos: &[Vec2], x: &Vec2, (start, lo): (usize, usize), s2: f64) {
+        let (f, a) = (self.pairs.f, self.a);
+        let group = start..start + L;
+        let lanes = |v: &[f64]| -> f64x4 { f64x4::new(v.try_into().unwrap()) };
+        let pb: &[Vec2; L] = pos[group.clone()].try_into().unwrap();
+        let rx = f64x4::splat(x.x) - f64x4::new([pb[0].x, pb[1].x, pb[2].x, pb[3].x]);
+        let ry = f64x4::splat(x.y) - f64x4::new([pb[0].y, pb[1].y, pb[2].y, pb[3].y]);
+        let r2 = rx * rx + ry * ry;
+        let near = r2.simd_lt(f64x4::splat(s2)).to_bitmask() & (0xf << (lo - start)) & 0xf;
+        let kind: &[Kind; L] = f.kind[group.clone()].try_into().unwrap();
+        let mut fluid_b = 0u32;
+        for (l, k) in kind.iter().enumerate() {
+            fluid_b |= (k.is_fluid() as u32) << l;
+        }
+        let (fluid, mut wall) = (near & fluid_b, near & !fluid_b);
+        let (rxs, rys, r2s) = (rx.to_array(), ry.to_array(), r2.to_array());
+        while wall != 0 {
+            let l = wall.trailing_zeros() as usize;
+            wall &= wall - 1;
+            self.visit_both(start + l, Vec2::new(rxs[l], rys[l]), r2s[l]);
+        }
+        if fluid == 0 {
+            return;
+        }
+        // grad W of each fluid lane, zero in the others.
+        let fk = c.f.lanes(r2.sqrt()) * LANES_ON[fluid as usize];
+        let (gx, gy) = (rx * fk, ry * fk);
+        let vb: &[Vec2; L] = f.vel[group.clone()].try_into().unwrap();
+        let va = f.vel[a];
+        let vx = f64x4::splat(va.x) - f64x4::new([vb[0].x, vb[1].x, vb[2].x, vb[3].x]);
+        let vy = f64x4::splat(va.y) - f64x4::new([vb[0].y, vb[1].y, vb[2].y, vb[3].y]);
+        let m_b = lanes(&f.mass[group.clone()]);
+        let m_a = f.mass[a];
+        let j = start - self.first;
+        let r_dot_grad = rx * gx + ry * gy;
+        if MOMENTUM {
+            // pressure::pressure + viscosity::laminar + viscosity::artificial.
+            let rho_b = lanes(&f.rho[group.clone()]);
+            let p_b = lanes(&f.p[group.clone()]);
+            let ir_b = lanes(&f.inv_rho[group.clone()]);
+            let (rho_a, p_a, ir_a) = (f.rho[a], f.p[a], f.inv_rho[a]);
+            let inv_den = f64x4::ONE / ((rho_b + rho_a) * (r2 + c.eta2));
+            let lam = r_dot_grad * inv_den * c.nu4;
+            let vr = (vx * rx + vy * ry).fast_min(f64x4::ZERO);
+            let k = -(p_b + p_a) * (ir_b * ir_a) + vr * inv_den * c.art;
+            let (ux, uy) = (gx * k + vx * lam, gy * k + vy * lam);
+            self.lanes_ax += ux * m_b;
+            self.lanes_ay += uy * m_b;
+            let (bx, by) = ((ux * m_a).to_array(), (uy * m_a).to_array());
+            let acc: &mut [Vec2; L] = (&mut self.acc[j..j + L]).try_into().unwrap();
+            for l in 0..L {
+                acc[l].x -= bx[l];
+                acc[l].y -= by[l];
+            }
+        }
+        if DENSITY {
+            // continuity::continuity + diffusion::molteni_pair.
+            let rd_b = lanes(&f.rho_diffused[group.clone()]);
+            let rd_a = f.rho_diffused[a];
+            let (mut h_ab, mut h_ba, mut outside) = (f64x4::ZERO, f64x4::ZERO, 0u32);
+            if let Some(h) = &c.hydrostatic {
+                let in_series;
+                (h_ab, h_ba, in_series) = h.both_ways_lanes(rx * c.gravity.x + ry * c.gravity.y);
+                outside = fluid & !in_series;
+            }
+            let cont = vx * gx + vy * gy;
+            let k = r_dot_grad * c.dhc2 / ((r2 + c.eta2) * rd_b * rd_a);
+            let da = m_b * cont + k * (-rd_b - h_ab + rd_a) * m_b * rd_a;
+            let db = cont * m_a + k * (rd_b - h_ba - rd_a) * m_a * rd_b;
+            let keep = LANES_ON[(fluid & !outside) as usize];
+            self.lanes_dr += da * keep;
+            let db = (db * keep).to_array();
+            let dr: &mut [f64; L] = (&mut self.dr[j..j + L]).try_into().unwrap();
+            for l in 0..L {
+                dr[l] += db[l];
+            }
+            while outside != 0 {
+                let l = outside.trailing_zeros() as usize;
+                outside &= outside - 1;
+                let r_ab = Vec2::new(rxs[l], rys[l]);
+                let grad = Vec2::new(gx.to_array()[l], gy.to_array()[l]);
+                let (da, db) = self.pairs.density_both(a, start + l, &r_ab, &grad);
+                self.sum_dr += da;
+                self.dr[j + l] += db;
+            }
         }
     }
 }

@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+use wide::f64x4;
 
 /// Which kernel the case uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -75,6 +76,15 @@ impl Kernel {
         }
     }
 
+    /// The Wendland kernel's F without a branch, for loops that take several
+    /// pairs at once (None for other kernels).
+    pub fn wendland_f(&self) -> Option<WendlandF> {
+        (self.kind == KernelKind::Wendland).then(|| WendlandF {
+            c: -5.0 * self.norm * self.inv_h * self.inv_h,
+            half_inv_h: 0.5 * self.inv_h,
+        })
+    }
+
     /// F(r) = (1/r) dW/dr (non-positive), so grad_a W_ab = F r_ab.
     #[inline]
     pub fn f(&self, r: f64) -> f64 {
@@ -101,6 +111,24 @@ impl Kernel {
                 }
             }
         }
+    }
+}
+
+/// The Wendland F(r) = -5 sigma/h^2 (1 - q/2)^3 as c t^3 with t = max(1 -
+/// r/(2h), 0): zero from r = 2h on without a test, so that it compiles to
+/// the same instructions for every lane of a vector.
+#[derive(Debug, Clone, Copy)]
+pub struct WendlandF {
+    c: f64,
+    half_inv_h: f64,
+}
+
+impl WendlandF {
+    /// F at four distances at once.
+    #[inline(always)]
+    pub fn lanes(&self, r: f64x4) -> f64x4 {
+        let t = (f64x4::ONE - r * self.half_inv_h).fast_max(f64x4::ZERO);
+        t * t * t * self.c
     }
 }
 
@@ -196,5 +224,28 @@ mod tests {
             }
             assert!((m - 1.0).abs() < 1e-3, "{kind:?}: {m}");
         }
+    }
+
+    /// The branch-free lanes form is `f` to round-off inside the support and
+    /// exactly zero from 2h on; other kernels have none.
+    #[test]
+    fn wendland_lanes_match_f() {
+        let k = Kernel::new(KernelKind::Wendland, 0.013);
+        let lanes = k.wendland_f().unwrap();
+        for i in 0..=120 {
+            let r = [0.0, 0.25, 0.5, 0.75].map(|o| (i as f64 + o) * k.support() / 100.0);
+            let got = lanes.lanes(f64x4::new(r)).to_array();
+            for (r, got) in r.iter().zip(got) {
+                let want = k.f(*r);
+                assert!(
+                    (got - want).abs() <= 1e-13 * want.abs(),
+                    "r = {r}: {got} against {want}"
+                );
+                assert!(*r < k.support() || got == 0.0);
+            }
+        }
+        assert!(Kernel::new(KernelKind::CubicSpline, 0.013)
+            .wendland_f()
+            .is_none());
     }
 }

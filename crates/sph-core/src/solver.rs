@@ -480,7 +480,7 @@ impl Simulation {
     /// last step), then the fused pass at n+1.
     fn step_verlet(&mut self) -> Result<(), Instability> {
         let (dt, t0) = (self.dt, self.time);
-        let euler = self.step % self.params.verlet_euler_every == 0;
+        let euler = self.step.is_multiple_of(self.params.verlet_euler_every);
         let span = if euler { dt } else { self.dt_prev + dt };
         let dbc = self.params.wall_model == WallModel::Dbc;
         let half = 0.5 * dt;

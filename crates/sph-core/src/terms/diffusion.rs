@@ -12,6 +12,7 @@
 //! of one phase only.
 
 use crate::particles::Vec2;
+use wide::f64x4;
 
 /// Both shares of the [`molteni`] term of one pair (a from b, b from a), with
 /// the hydrostatic parts `drho_h_ab` (at r_ab) and `drho_h_ba` (at r_ba = -r_ab):
@@ -97,6 +98,19 @@ impl Hydrostatic {
         } else {
             self.rho0 * ((1.0 + e).max(1e-6).powf(1.0 / self.gamma) - 1.0)
         }
+    }
+
+    /// [`Self::both_ways`] for four pairs at once by the series alone, with
+    /// the bits of the lanes whose g . r_ab lies in the series' range (where
+    /// it equals `both_ways`).
+    #[inline(always)]
+    pub fn both_ways_lanes(&self, g_dot_rab: f64x4) -> (f64x4, f64x4, u32) {
+        let e = g_dot_rab * self.rho0_over_b;
+        let c = &self.c;
+        let odd = e * (e * e * c[2] + c[0]) * self.rho0;
+        let even = e * e * c[1] * self.rho0;
+        let in_range = e.abs().simd_lt(f64x4::splat(1e-3)).to_bitmask();
+        (even + odd, even - odd, in_range)
     }
 
     /// The differences of a pair both ways, at g . r_ab and at g . r_ba =
@@ -220,6 +234,22 @@ mod tests {
                 (ab - x_ab).abs() <= 1e-14 * x_ab.abs() && (ba - x_ba).abs() <= 1e-14 * x_ba.abs(),
                 "e = {e}: ({ab}, {ba}) vs ({x_ab}, {x_ba})"
             );
+        }
+    }
+
+    /// Four lanes at once agree with `both_ways` where the series holds, and
+    /// flag the lanes beyond its range.
+    #[test]
+    fn hydrostatic_lanes_match_both_ways() {
+        let h = Hydrostatic::new(1000.0, 7.0, 1.0);
+        let e = [2e-5, -9.9e-4, 0.5, -3e-6];
+        let (ab, ba, in_range) = h.both_ways_lanes(f64x4::new(e));
+        let (ab, ba) = (ab.to_array(), ba.to_array());
+        assert_eq!(in_range, 0b1011);
+        for l in [0, 1, 3] {
+            let (x_ab, x_ba) = h.both_ways(e[l]);
+            assert!((ab[l] - x_ab).abs() <= 1e-14 * x_ab.abs(), "lane {l}");
+            assert!((ba[l] - x_ba).abs() <= 1e-14 * x_ba.abs(), "lane {l}");
         }
     }
 
