@@ -400,6 +400,17 @@ fn the_half_pair_loop_matches_the_gather() {
             300,
         ),
         (
+            "dam break, verlet, laminar nu 1e-3, no diffusion",
+            "dam_break.toml",
+            vec![
+                dam[0],
+                "time.scheme=verlet",
+                "physics.nu=1e-3",
+                "physics.density_diffusion=none",
+            ],
+            300,
+        ),
+        (
             "dam break, DBC, verlet",
             "dam_break.toml",
             vec![dam[0], "physics.wall_model=dbc", "time.scheme=verlet"],

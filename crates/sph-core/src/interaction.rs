@@ -851,11 +851,13 @@ impl<const MOMENTUM: bool, const DENSITY: bool> VisitHalf for HalfSums<'_, '_, M
 // and the pair terms are written once for all lanes with no branch on the
 // distance (lanes out of the support come out as zero), in `wide`'s f64x4
 // vectors. The lanes hold the pairs of two fluid particles, most of the
-// pairs; a wall neighbour, and a Fourtakas term outside its series' range,
-// go through `visit_both`. a's sums are kept per lane and added up at the
-// end, so their order (and bits) differ from the one-by-one loop, but not
-// between thread counts. Measured (README, Benchmarks): 0.89 of the Verlet
-// step; in the default scheme's two single passes the lanes were no faster
+// pairs; a wall neighbour goes through `visit_both`, and the density terms of
+// a pair whose Fourtakas difference lies outside its series' range through
+// `density_both`. a's sums are kept per lane and added up at the end, so
+// their order (and bits) differ from the one-by-one loop, and between SSE2
+// and AVX builds, but not between thread counts. Measured (README,
+// Benchmarks): 0.93 of the Verlet step on one thread and 0.95 on two; in
+// the default scheme's two single passes the lanes were no faster
 // (the density pass has too little arithmetic per pair to pay for the lanes
 // out of the support), so those keep the one-by-one loop.
 

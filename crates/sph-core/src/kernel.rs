@@ -114,7 +114,7 @@ impl Kernel {
     }
 }
 
-/// The Wendland F(r) = -5 sigma/h^2 (1 - q/2)^3 as c t^3 with t = max(1 -
+/// The Wendland F(r) = -5 (sigma/h^2) (1 - q/2)^3 / h^2 as c t^3 with t = max(1 -
 /// r/(2h), 0): zero from r = 2h on without a test, so that it compiles to
 /// the same instructions for every lane of a vector.
 #[derive(Debug, Clone, Copy)]

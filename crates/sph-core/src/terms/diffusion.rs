@@ -101,7 +101,7 @@ impl Hydrostatic {
     }
 
     /// [`Self::both_ways`] for four pairs at once by the series alone, with
-    /// the bits of the lanes whose g . r_ab lies in the series' range (where
+    /// the bits of the lanes whose e = rho0 g . r_ab / B lies in the series' range (where
     /// it equals `both_ways`).
     #[inline(always)]
     pub fn both_ways_lanes(&self, g_dot_rab: f64x4) -> (f64x4, f64x4, u32) {
