@@ -639,9 +639,8 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool>(pairs: &Pairs, cells: &C
                 lanes_dr: zero,
             };
             let s = cells.visit_half(f.pos, a, &block, pairs.s2, pairs.mirror, outside, sums);
-            let lanes = |v: f64x4| v.reduce_add();
-            let sa = s.sum_acc + Vec2::new(lanes(s.lanes_ax), lanes(s.lanes_ay));
-            let (sx, sd) = (s.sum_xs, s.sum_dr + lanes(s.lanes_dr));
+            let sa = s.sum_acc + Vec2::new(s.lanes_ax.reduce_add(), s.lanes_ay.reduce_add());
+            let (sx, sd) = (s.sum_xs, s.sum_dr + s.lanes_dr.reduce_add());
             let i = a - first;
             if MOMENTUM {
                 acc[i] += sa;
@@ -924,10 +923,17 @@ impl<const MOMENTUM: bool, const DENSITY: bool> HalfSums<'_, '_, MOMENTUM, DENSI
     fn lanes(&mut self, c: &Lanes, pos: &[Vec2], x: &Vec2, (start, lo): (usize, usize), s2: f64) {
         let (f, a) = (self.pairs.f, self.a);
         let group = start..start + L;
-        let lanes = |v: &[f64]| -> f64x4 { f64x4::new(v.try_into().unwrap()) };
-        let pb: &[Vec2; L] = pos[group.clone()].try_into().unwrap();
-        let rx = f64x4::splat(x.x) - f64x4::new([pb[0].x, pb[1].x, pb[2].x, pb[3].x]);
-        let ry = f64x4::splat(x.y) - f64x4::new([pb[0].y, pb[1].y, pb[2].y, pb[3].y]);
+        let load = |v: &[f64]| -> f64x4 { f64x4::new(v.try_into().unwrap()) };
+        // The x and y components of a group's vectors, as two lanes.
+        let load_xy = |v: &[Vec2]| -> (f64x4, f64x4) {
+            let v: &[Vec2; L] = v.try_into().unwrap();
+            (
+                f64x4::new([v[0].x, v[1].x, v[2].x, v[3].x]),
+                f64x4::new([v[0].y, v[1].y, v[2].y, v[3].y]),
+            )
+        };
+        let (px, py) = load_xy(&pos[group.clone()]);
+        let (rx, ry) = (f64x4::splat(x.x) - px, f64x4::splat(x.y) - py);
         let r2 = rx * rx + ry * ry;
         let near = r2.simd_lt(f64x4::splat(s2)).to_bitmask() & (0xf << (lo - start)) & 0xf;
         let kind: &[Kind; L] = f.kind[group.clone()].try_into().unwrap();
@@ -948,19 +954,18 @@ impl<const MOMENTUM: bool, const DENSITY: bool> HalfSums<'_, '_, MOMENTUM, DENSI
         // grad W of each fluid lane, zero in the others.
         let fk = c.f.lanes(r2.sqrt()) * LANES_ON[fluid as usize];
         let (gx, gy) = (rx * fk, ry * fk);
-        let vb: &[Vec2; L] = f.vel[group.clone()].try_into().unwrap();
+        let (vbx, vby) = load_xy(&f.vel[group.clone()]);
         let va = f.vel[a];
-        let vx = f64x4::splat(va.x) - f64x4::new([vb[0].x, vb[1].x, vb[2].x, vb[3].x]);
-        let vy = f64x4::splat(va.y) - f64x4::new([vb[0].y, vb[1].y, vb[2].y, vb[3].y]);
-        let m_b = lanes(&f.mass[group.clone()]);
+        let (vx, vy) = (f64x4::splat(va.x) - vbx, f64x4::splat(va.y) - vby);
+        let m_b = load(&f.mass[group.clone()]);
         let m_a = f.mass[a];
         let j = start - self.first;
         let r_dot_grad = rx * gx + ry * gy;
         if MOMENTUM {
             // pressure::pressure + viscosity::laminar + viscosity::artificial.
-            let rho_b = lanes(&f.rho[group.clone()]);
-            let p_b = lanes(&f.p[group.clone()]);
-            let ir_b = lanes(&f.inv_rho[group.clone()]);
+            let rho_b = load(&f.rho[group.clone()]);
+            let p_b = load(&f.p[group.clone()]);
+            let ir_b = load(&f.inv_rho[group.clone()]);
             let (rho_a, p_a, ir_a) = (f.rho[a], f.p[a], f.inv_rho[a]);
             let inv_den = f64x4::ONE / ((rho_b + rho_a) * (r2 + c.eta2));
             let lam = r_dot_grad * inv_den * c.nu4;
@@ -978,7 +983,7 @@ impl<const MOMENTUM: bool, const DENSITY: bool> HalfSums<'_, '_, MOMENTUM, DENSI
         }
         if DENSITY {
             // continuity::continuity + diffusion::molteni_pair.
-            let rd_b = lanes(&f.rho_diffused[group.clone()]);
+            let rd_b = load(&f.rho_diffused[group.clone()]);
             let rd_a = f.rho_diffused[a];
             let (mut h_ab, mut h_ba, mut outside) = (f64x4::ZERO, f64x4::ZERO, 0u32);
             if let Some(h) = &c.hydrostatic {
