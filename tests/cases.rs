@@ -430,6 +430,29 @@ fn the_half_pair_loop_matches_the_gather() {
         ),
         ("free drop", "wedge_drop.toml", vec![], 40),
         (
+            "dam break, riemann",
+            "dam_break.toml",
+            vec![dam[0], "physics.riemann=true", "physics.alpha=0"],
+            300,
+        ),
+        (
+            "wedge (half, body), riemann, shifting, verlet",
+            "wedge.toml",
+            vec![
+                "resolution.dx=0.005",
+                "physics.riemann=true",
+                "physics.shifting=fickian",
+                "time.scheme=verlet",
+            ],
+            60,
+        ),
+        (
+            "free drop, riemann",
+            "wedge_drop.toml",
+            vec!["physics.riemann=true", "physics.density_diffusion=none"],
+            40,
+        ),
+        (
             "dam break, no diffusion",
             "dam_break.toml",
             vec![dam[0], "physics.density_diffusion=none"],
@@ -550,6 +573,15 @@ fn results_do_not_depend_on_the_thread_count() {
     cases.push((
         "wedge_drop.toml, verlet".to_string(),
         common::load("wedge_drop.toml", &["time.scheme=verlet"]),
+        40,
+    ));
+    // The corrections of the pressure field: Riemann pair terms and shifting.
+    cases.push((
+        "wedge.toml, riemann, shifting".to_string(),
+        common::load(
+            "wedge.toml",
+            &["physics.riemann=true", "physics.shifting=fickian"],
+        ),
         40,
     ));
     for entry in std::fs::read_dir(common::root().join("cases")).unwrap() {

@@ -204,6 +204,17 @@ fn a_resumed_verlet_run_is_bit_identical() {
     stop_and_resume("restart_drop_verlet", &case, 41);
 }
 
+/// Shifting moves the particles after each step from the state alone, and the
+/// Riemann terms add no state: a resumed run is still bit-identical.
+#[test]
+fn a_resumed_run_with_riemann_terms_and_shifting_is_bit_identical() {
+    let extra = ["physics.riemann=true", "physics.shifting=fickian"];
+    let case = short("wedge.toml", &WEDGE, &extra);
+    stop_and_resume("restart_wedge_riemann", &case, 53);
+    let case = short("wedge_drop.toml", &FREE_DROP, &extra);
+    stop_and_resume("restart_drop_riemann", &case, 41);
+}
+
 #[test]
 fn a_resumed_free_drop_is_bit_identical() {
     let case = short("wedge_drop.toml", &FREE_DROP, &[]);

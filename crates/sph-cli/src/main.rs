@@ -201,6 +201,20 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
     );
     println!("physics     alpha {}, nu {}, xsph eps {}, density diffusion {:?} (delta {}), walls {:?} {:?}",
         prm.alpha, prm.nu, prm.xsph_eps, prm.diffusion, prm.delta, prm.wall_model, prm.wall_slip);
+    println!(
+        "pressure    Riemann pair terms {}, particle shifting {:?}{}",
+        if prm.riemann {
+            "on (limiter eta 3)"
+        } else {
+            "off"
+        },
+        prm.shifting,
+        if prm.shifting == sph_core::config::Shifting::None {
+            String::new()
+        } else {
+            format!(" (A = {})", prm.shifting_coef)
+        }
+    );
     match prm.scheme {
         sph_core::config::Scheme::Symplectic => {
             println!("time        symplectic scheme (two neighbour passes per step)")

@@ -4,8 +4,10 @@
 //! rejected. Reading files is not done here: `sph-io` parses TOML and applies
 //! command-line overrides, then calls [`Case::validate`].
 
-use crate::kernel::KernelKind;
 use serde::{Deserialize, Serialize};
+
+mod physics;
+pub use physics::*;
 
 /// A whole scene. SI units throughout.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -132,107 +134,6 @@ pub enum PairLoop {
 
 fn default_h_over_dx() -> f64 {
     1.3
-}
-
-/// Density diffusion (delta-SPH) variants.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum DensityDiffusion {
-    /// The classic WCSPH continuity equation.
-    #[default]
-    None,
-    /// Molteni & Colagrossi (2009).
-    Molteni,
-    /// Molteni & Colagrossi with the hydrostatic part removed (Fourtakas et al. 2019),
-    /// so that a still water column is not diffused towards uniform density.
-    Fourtakas,
-    /// Antuono et al. (2010): the Molteni term less the renormalised density
-    /// gradients, so that any linear density field (hydrostatics among them) is
-    /// left alone. One extra neighbour pass.
-    Antuono,
-}
-
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum WallModel {
-    /// Adami, Hu & Adams (2012): wall pressure extrapolated from the fluid.
-    #[default]
-    Adami,
-    /// Dynamic boundary particles (Crespo et al. 2007): walls obey continuity.
-    Dbc,
-}
-
-#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum WallSlip {
-    /// No tangential stress from the wall (the default: the inviscid references).
-    #[default]
-    Free,
-    /// No-slip through a ghost velocity 2 v_wall - v_fluid (Adami et al. 2012).
-    NoSlip,
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct Physics {
-    /// Gravity (m/s^2).
-    #[serde(default = "default_gravity")]
-    pub gravity: [f64; 2],
-    #[serde(default)]
-    pub kernel: KernelKind,
-    /// Monaghan artificial viscosity coefficient alpha (0 disables).
-    #[serde(default)]
-    pub alpha: f64,
-    /// Kinematic viscosity of the laminar term (m^2/s); 0 disables.
-    #[serde(default = "default_nu")]
-    pub nu: f64,
-    /// XSPH coefficient eps (0 disables).
-    #[serde(default)]
-    pub xsph_eps: f64,
-    #[serde(default)]
-    pub density_diffusion: DensityDiffusion,
-    /// delta of the density diffusion term.
-    #[serde(default = "default_delta")]
-    pub delta: f64,
-    #[serde(default)]
-    pub wall_model: WallModel,
-    #[serde(default)]
-    pub wall_slip: WallSlip,
-    /// Fluid density band [lo, hi] (x rho0) outside which the run is stopped
-    /// as unstable.
-    #[serde(default = "default_density_band")]
-    pub density_band: [f64; 2],
-}
-
-fn default_density_band() -> [f64; 2] {
-    [0.5, 2.0]
-}
-
-fn default_gravity() -> [f64; 2] {
-    [0.0, -9.81]
-}
-fn default_nu() -> f64 {
-    1.0e-6
-}
-fn default_delta() -> f64 {
-    0.1
-}
-
-impl Default for Physics {
-    fn default() -> Self {
-        Physics {
-            gravity: default_gravity(),
-            kernel: KernelKind::default(),
-            alpha: 0.0,
-            nu: default_nu(),
-            xsph_eps: 0.0,
-            density_diffusion: DensityDiffusion::default(),
-            delta: default_delta(),
-            wall_model: WallModel::default(),
-            wall_slip: WallSlip::default(),
-            density_band: default_density_band(),
-        }
-    }
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -1163,17 +1064,7 @@ impl Case {
                 }
             }
         }
-        let p = &self.physics;
-        finite("physics.gravity", &p.gravity)?;
-        non_negative("physics.alpha", p.alpha)?;
-        non_negative("physics.nu", p.nu)?;
-        non_negative("physics.delta", p.delta)?;
-        if !(0.0..=1.0).contains(&p.xsph_eps) {
-            return Err(CaseError::new(
-                "physics.xsph_eps",
-                format!("must lie in [0, 1], got {}", p.xsph_eps),
-            ));
-        }
+        self.physics.validate()?;
         let f = &self.fluid;
         positive("fluid.rho0", f.rho0)?;
         positive("fluid.gamma", f.gamma)?;
@@ -1184,7 +1075,8 @@ impl Case {
         if let Some(v) = f.max_speed {
             positive("fluid.max_speed", v)?;
         }
-        let gmag = (p.gravity[0].powi(2) + p.gravity[1].powi(2)).sqrt();
+        let g = self.physics.gravity;
+        let gmag = (g[0].powi(2) + g[1].powi(2)).sqrt();
         if f.c0.is_none() && f.max_speed.is_none() && gmag == 0.0 && self.body.is_none() {
             return Err(CaseError::new(
                 "fluid.max_speed",
@@ -1327,7 +1219,7 @@ impl Case {
 
     /// Settings that are valid but likely to spoil the result, as messages.
     pub fn warnings(&self) -> Vec<String> {
-        let mut w = Vec::new();
+        let mut w = self.physics.warnings();
         let open_top = !self
             .tank
             .as_ref()

@@ -28,7 +28,7 @@ use crate::eos::Tait;
 use crate::kernel::WendlandF;
 use crate::params::Params;
 use crate::particles::{Kind, Vec2};
-use crate::terms::{continuity, diffusion, pressure, surface_tension, viscosity, xsph};
+use crate::terms::{continuity, diffusion, pressure, riemann, surface_tension, viscosity, xsph};
 use rayon::prelude::*;
 use wide::f64x4;
 
@@ -114,6 +114,8 @@ struct Pairs<'a> {
     mirror: Option<&'a Mirror>,
     /// Two-phase with the acoustic Riemann interface terms.
     riemann: bool,
+    /// Riemann pair terms within a phase and with walls (`physics.riemann`).
+    acoustic: bool,
     use_xsph: bool,
     dbc: bool,
     water: Diffusivity,
@@ -138,6 +140,7 @@ impl<'a> Pairs<'a> {
             f,
             mirror: prm.mirror.as_ref(),
             riemann: TWO_PHASE && prm.air.is_some_and(|a| a.riemann),
+            acoustic: prm.riemann,
             use_xsph: prm.xsph_eps > 0.0,
             dbc: prm.wall_model == WallModel::Dbc,
             water: Diffusivity::of(prm, &prm.eos),
@@ -181,6 +184,12 @@ impl<'a> Pairs<'a> {
         let mut acc = if TWO_PHASE && self.riemann && fluid_b && kb != ka {
             let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
             pressure::interface(m_b, p_a, p_b, rho_a, rho_b, z_a, z_b, grad)
+        } else if self.acoustic && (kb == ka || !fluid_b) {
+            let v_ab = va - seen(&f.vel[b], m, mirror);
+            let du = riemann::approach(&v_ab, r_ab, r, if fluid_b { 1.0 } else { 2.0 });
+            let eos = prm.eos_of(ka);
+            let sum = riemann::pressure_sum(p_a, p_b, du, eos.rho0 * eos.c0, eos.c0);
+            pressure::pressure(m_b, sum, 0.0, f.inv_rho[a] * f.inv_rho[b], grad)
         } else {
             pressure::pressure(m_b, p_a, p_b, f.inv_rho[a] * f.inv_rho[b], grad)
         };
@@ -226,6 +235,15 @@ impl<'a> Pairs<'a> {
         } else {
             continuity::continuity(m_b, &v_ab, grad)
         };
+        // Walls show their density from the water's law: the air keeps the
+        // classic continuity with them.
+        if self.acoustic && fluid_a && (kb == ka || (!fluid_b && (!TWO_PHASE || ka == Kind::Fluid)))
+        {
+            let (rho_a, rho_b) = (f.rho_diffused[a], f.rho_diffused[b]);
+            let k = r_ab.dot(grad) / r_ab.norm();
+            let rho_h = d.rho0_g_c2.dot(r_ab);
+            dr += riemann::density(rho_a, rho_b, rho_h, m_b, d.c0_rho0, k);
+        }
         if fluid_a && kb == ka {
             let (dhc, eta2) = (d.delta_h_c0, prm.eta2);
             let (rho_a, rho_b) = (f.rho_diffused[a], f.rho_diffused[b]);
@@ -284,7 +302,15 @@ impl<'a> Pairs<'a> {
                 )
             }
         };
-        (m_b * c + da, m_a * c + db)
+        let (mut da, mut db) = (m_b * c + da, m_a * c + db);
+        if self.acoustic {
+            let k = r_ab.dot(grad) / r_ab.norm();
+            let rho_h = d.rho0_g_c2.dot(r_ab);
+            // b's share: r_ba = -r_ab and grad_b W = -grad, so k is the same.
+            da += riemann::density(rho_a, rho_b, rho_h, m_b, d.c0_rho0, k);
+            db += riemann::density(rho_b, rho_a, -rho_h, m_a, d.c0_rho0, k);
+        }
+        (da, db)
     }
 
     /// The diffusivity of particle a's phase.
@@ -435,6 +461,10 @@ fn forces_of<const TWO_PHASE: bool>(
 struct Diffusivity {
     delta_h_c0: f64,
     hydrostatic: diffusion::Hydrostatic,
+    /// The Riemann continuity's constants: c0 / rho0, and rho0 g / c0^2
+    /// (the linear hydrostatic density difference per metre).
+    c0_rho0: f64,
+    rho0_g_c2: Vec2,
 }
 
 impl Diffusivity {
@@ -442,6 +472,8 @@ impl Diffusivity {
         Diffusivity {
             delta_h_c0: prm.delta * prm.h * eos.c0,
             hydrostatic: diffusion::Hydrostatic::new(eos.rho0, eos.gamma, eos.rho0 / eos.b),
+            c0_rho0: eos.c0 / eos.rho0,
+            rho0_g_c2: prm.gravity * (eos.rho0 / (eos.c0 * eos.c0)),
         }
     }
 }
@@ -897,7 +929,7 @@ impl Lanes {
     /// have (XSPH, the Antuono diffusion, a kernel other than Wendland's).
     fn of(prm: &Params) -> Option<Self> {
         let f = prm.kernel.wendland_f()?;
-        if prm.xsph_eps > 0.0 || prm.diffusion == DensityDiffusion::Antuono {
+        if prm.xsph_eps > 0.0 || prm.diffusion == DensityDiffusion::Antuono || prm.riemann {
             return None;
         }
         let d = Diffusivity::of(prm, &prm.eos);
@@ -1128,7 +1160,16 @@ pub fn body_force(prm: &Params, cells: &CellList, f: &Fields, centre: Vec2) -> (
                 let grad = r_fw * prm.kernel.f(r2.sqrt());
                 let (m_w, rho_w, rho_f) = (f.mass[w], f.rho[w], f.rho[b]);
                 let p_w = if kf == Kind::Air { f.p_air[w] } else { f.p[w] };
-                let mut a = pressure::pressure(m_w, f.p[b], p_w, 1.0 / (rho_f * rho_w), &grad);
+                // The pair pressure of the fluid's own momentum term (Pairs::momentum).
+                let sum = if prm.riemann {
+                    let v_fw = seen(&f.vel[b], m, mirror) - f.vel[w];
+                    let du = riemann::approach(&v_fw, &r_fw, r2.sqrt(), 2.0);
+                    let eos = prm.eos_of(kf);
+                    riemann::pressure_sum(f.p[b], p_w, du, eos.rho0 * eos.c0, eos.c0)
+                } else {
+                    f.p[b] + p_w
+                };
+                let mut a = pressure::pressure(m_w, sum, 0.0, 1.0 / (rho_f * rho_w), &grad);
                 if !prm.slips(Kind::Body, &f.pos[w]) {
                     let vv = seen(&f.vel[b], m, mirror) - f.ghost[w];
                     a += if prm.air.is_some() {

@@ -20,6 +20,7 @@ pub mod postprocess;
 pub mod probes;
 pub mod reference;
 pub mod scene;
+pub mod shifting;
 pub mod solver;
 pub mod terms;
 pub mod timestep;

@@ -19,6 +19,11 @@ pub struct Params {
     pub delta: f64,
     pub wall_model: WallModel,
     pub wall_slip: WallSlip,
+    /// Riemann pair terms within a phase and with walls (`terms::riemann`).
+    pub riemann: bool,
+    /// Particle shifting (`shifting`), and its coefficient A.
+    pub shifting: crate::config::Shifting,
+    pub shifting_coef: f64,
     /// eta^2 = 0.01 h^2, the regulariser of 1/r^2 (Monaghan 1992).
     pub eta2: f64,
     pub cfl: f64,
@@ -232,6 +237,9 @@ impl Params {
             delta: p.delta,
             wall_model: p.wall_model,
             wall_slip: p.wall_slip,
+            riemann: p.riemann,
+            shifting: p.shifting,
+            shifting_coef: p.shifting_coef,
             eta2: 0.01 * h * h,
             cfl: case.time.cfl,
             cfl_force: case.time.cfl_force,

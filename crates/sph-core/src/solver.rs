@@ -60,6 +60,8 @@ pub struct Simulation {
     normal: Vec<Vec2>,
     /// Renormalised density gradients (Antuono diffusion only).
     grad_rho: Vec<Vec2>,
+    /// Each particle's shift of the last step (particle shifting only).
+    shift: Vec<Vec2>,
     /// The moving body, if the scene has one.
     pub body: Option<RigidBody>,
     /// Force of the fluid on the (whole) body from the last momentum pass (N/m).
@@ -116,6 +118,7 @@ impl Simulation {
             p_air: Vec::new(),
             normal: Vec::new(),
             grad_rho: Vec::new(),
+            shift: Vec::new(),
             body,
             body_force: Vec2::zeros(),
             body_moment: 0.0,
@@ -472,8 +475,36 @@ impl Simulation {
         crate::damping::apply(&prm.damping, &mut self.particles, dt, &|k, x| {
             prm.rho_ref(k, x)
         });
+        self.shift_particles(dt);
         self.time += dt;
         Ok(())
+    }
+
+    /// Particle shifting at the end of a step (`shifting`), on the cell list
+    /// of the step's pass (the particles have moved by a small fraction of h
+    /// since, as for the density pass).
+    fn shift_particles(&mut self, dt: f64) {
+        if self.params.shifting == crate::config::Shifting::None {
+            return;
+        }
+        let pt = &mut self.particles;
+        self.shift.resize(pt.len(), Vec2::zeros());
+        crate::shifting::displacements(
+            &self.params,
+            &self.cells,
+            &pt.pos,
+            &pt.vel,
+            &pt.rho,
+            &pt.mass,
+            &pt.kind,
+            dt,
+            &mut self.shift,
+        );
+        pt.pos
+            .par_iter_mut()
+            .zip(self.shift.par_iter())
+            .for_each(|(x, d)| *x += d);
+        self.reflect_at_plane();
     }
 
     /// One Verlet step from the derivatives at n (the pass at the end of the
@@ -539,6 +570,7 @@ impl Simulation {
                 }
             });
         self.reflect_at_plane();
+        self.shift_particles(dt);
         self.check(self.step + 1, t0 + dt)?;
         self.set_body_motion(t0 + dt);
         let prm = &self.params;
@@ -713,6 +745,7 @@ impl Simulation {
             + b(&self.p_air)
             + b(&self.normal)
             + b(&self.grad_rho)
+            + b(&self.shift)
     }
 }
 

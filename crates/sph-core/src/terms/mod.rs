@@ -8,6 +8,7 @@
 pub mod continuity;
 pub mod diffusion;
 pub mod pressure;
+pub mod riemann;
 pub mod surface_tension;
 pub mod viscosity;
 pub mod xsph;
