@@ -63,6 +63,23 @@ def run(case, out, ov):
     return " ".join(cmd)
 
 
+# Zhao, Faltinsen & Aarsnes (1996), as sph_core::reference::zhao1996: the
+# measured force on the 0.2 m section (N) and the times of the velocity table.
+SECTION_FORCE = [(0.0, 0.0), (0.0025, 1400.0), (0.005, 2800.0), (0.0075, 3900.0), (0.010, 4500.0),
+                 (0.0125, 4900.0), (0.0145, 5150.0), (0.0155, 5100.0), (0.0175, 3700.0), (0.020, 2600.0),
+                 (0.0225, 2300.0), (0.025, 1900.0)]
+VELOCITY_T = [0.0025 * k for k in range(1, 11)]
+
+
+def v_2d(t):
+    """A 2D body of 241 kg/m under the measured force per metre and gravity."""
+    tf, ff = np.array(SECTION_FORCE).T
+    fine = np.linspace(0.0, 0.025, 5001)
+    f = np.interp(fine, tf, ff / 0.2)
+    impulse = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(fine))])
+    return 6.15 + 9.81 * t - np.interp(t, fine, impulse) / 241.0
+
+
 def end_time(case, ov):
     """The run's end time, from `sph check`'s resolved scene."""
     cmd = [args.sph, "check", case] + sum((["--set", f"{k}={v}"] for k, v in ov.items()), [])
@@ -168,11 +185,14 @@ def main():
             t, vy, fy = b[:, 0], b[:, 4], b[:, 6]
             w = (t >= 0.020) & (t <= 0.025)
             i = np.argmax(fy)
+            tv = np.array(VELOCITY_T)
+            dv = np.abs(np.interp(tv, t, -vy) - v_2d(tv)).max()
             row = dict(variant=name, dx_mm=dx * 1e3, drop_fy_std=fy[w].std(), drop_fy_max=fy[i],
-                       drop_fy_max_t=t[i], command=cmd)
+                       drop_fy_max_t=t[i], drop_dv_2d=dv, command=cmd)
             rows.append(row)
             print(f"drop {name:17s} dx {dx * 1e3:4.2f} mm: fy std 20-25 ms {fy[w].std() / 1e3:.1f} kN/m, "
-                  f"max {fy[i] / 1e3:.1f} kN/m at {t[i] * 1e3:.1f} ms; final speed {-vy[-1]:.3f} m/s", flush=True)
+                  f"max {fy[i] / 1e3:.1f} kN/m at {t[i] * 1e3:.1f} ms (measured 25.8 kN/m at 14.5 ms); "
+                  f"velocity against 2D to 25 ms: {dv:.3f} m/s", flush=True)
             print(f"    {cmd}", flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
     keys = sorted({k for r in rows for k in r}, key=lambda k: (k == "command", k))

@@ -281,6 +281,27 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
                 "body.release_time=-1",
                 "body.release_time",
             ),
+            (
+                "a gauge off the body's surface",
+                "body.gauges=[0.1, 0.5]",
+                "body.gauges",
+            ),
+            (
+                "a gauge on the half a symmetry plane leaves out",
+                "body.gauges=[-0.1]",
+                "body.gauges",
+            ),
+            ("a gauge at NaN", "body.gauges=[nan]", "body.gauges"),
+            (
+                "a shifting coefficient of zero",
+                "physics.shifting_coef=0",
+                "physics.shifting_coef",
+            ),
+            (
+                "an unknown shifting",
+                "physics.shifting=lind",
+                "physics.shifting",
+            ),
         ],
     ));
     let tank = std::fs::read_to_string(common::case_path("air_water_tank.toml")).unwrap();
@@ -445,6 +466,18 @@ fn the_half_pair_loop_matches_the_gather() {
                 "time.scheme=verlet",
             ],
             60,
+        ),
+        (
+            // The lattice at 3.5 mm puts a column of particles on the plane,
+            // each its own image at r = 0.
+            "wedge (half, body), riemann, particles on the symmetry plane",
+            "wedge.toml",
+            vec![
+                "resolution.dx=0.0035",
+                "physics.riemann=true",
+                "physics.shifting=fickian",
+            ],
+            10,
         ),
         (
             "free drop, riemann",

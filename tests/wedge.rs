@@ -24,6 +24,8 @@ struct Run {
     fy_probe: Vec<f64>,
     end: f64,
     dx: f64,
+    /// The run's output folder.
+    out: std::path::PathBuf,
 }
 
 fn read_csv(path: &Path) -> Vec<Vec<f64>> {
@@ -53,6 +55,7 @@ fn run_case(name: &str, case: sph_core::Case) -> Run {
         fy_probe: body.iter().map(|r| r[8]).collect(),
         end: case.end_time(),
         dx: case.resolution.dx,
+        out,
     }
 }
 
@@ -290,4 +293,104 @@ fn half_domain_with_a_symmetry_plane_matches_the_full_domain() {
             "{f:?} vs {h:?}"
         );
     }
+}
+
+/// The pair-force spread about its linear fit F = k t over [0.3 T, T], as a
+/// fraction of the mean force.
+fn force_spread(w: &Run) -> f64 {
+    let (k, _) = slope_through_origin(&w.t, &w.fy, 0.3 * w.end, w.end);
+    let sel: Vec<usize> = (0..w.t.len()).filter(|&i| w.t[i] >= 0.3 * w.end).collect();
+    let mean = sel.iter().map(|&i| w.fy[i]).sum::<f64>() / sel.len() as f64;
+    let var = sel
+        .iter()
+        .map(|&i| (w.fy[i] - k * w.t[i]).powi(2))
+        .sum::<f64>()
+        / sel.len() as f64;
+    var.sqrt() / mean
+}
+
+/// std / mean of the Cp samples of t in [0.3 T, T] in one z/(V t) bin.
+fn scatter(w: &Run, z0: f64, z1: f64) -> f64 {
+    let b = cp_profile(&w.cp, 0.3 * w.end, w.end, z0, z1, z1 - z0)[0];
+    b.std / b.mean
+}
+
+/// Issue 27 at CI resolution (dx = 5 mm, Shepard probes: one rule, no fitted
+/// constants): the Riemann pair terms (Zhang, Hu & Adams 2017) against the
+/// classic terms of the same case. Measured (scripts/pressure_bench.py, which
+/// prints the finer figures): the pair force's spread about its linear fit
+/// 23.8 % classic against 7.6 % Riemann; Cp scatter at the peak, z/(V t) in
+/// [0.4, 0.5], 75 % against 26 %; the probe force within 1.8 % of the pair
+/// force (15 % classic). The test asks half of the classic figures, and the
+/// gap under 5 %. Gauges (`body.gauges`) on the Riemann run read the surface
+/// pressure as the probes do.
+#[test]
+fn riemann_pair_terms_clean_the_body_pressure() {
+    let base = ["resolution.dx=0.005", "body.probe_method=shepard"];
+    let classic = run("wedge30_5mm_classic", &base);
+    let riemann = run(
+        "wedge30_5mm_riemann",
+        &[
+            &base[..],
+            &[
+                "physics.riemann=true",
+                "physics.alpha=0",
+                "physics.density_diffusion=none",
+                "body.gauges=[0.05, 0.1, 0.15, 0.2]",
+            ],
+        ]
+        .concat(),
+    );
+    let gap = |w: &Run| {
+        let t20 = 10.0 * w.dx / (r::kappa(30.0) * 5.0);
+        let (k, _) = slope_through_origin(&w.t, &w.fy, t20, w.end);
+        let (kp, _) = slope_through_origin(&w.t, &w.fy_probe, t20, w.end);
+        kp / k - 1.0
+    };
+    let (sc, sr) = (force_spread(&classic), force_spread(&riemann));
+    let (pc, pr) = (scatter(&classic, 0.4, 0.5), scatter(&riemann, 0.4, 0.5));
+    let (gc, gr) = (gap(&classic), gap(&riemann));
+    println!(
+        "force spread {:.1} % classic, {:.1} % Riemann; peak-bin scatter {:.1} %, {:.1} %; \
+         probe/pair gap {:+.1} %, {:+.1} %",
+        100.0 * sc,
+        100.0 * sr,
+        100.0 * pc,
+        100.0 * pr,
+        100.0 * gc,
+        100.0 * gr
+    );
+    assert!(sr < 0.5 * sc, "force spread {sr} against {sc}");
+    assert!(pr < 0.5 * pc, "peak scatter {pr} against {pc}");
+    assert!(gr.abs() < 0.05, "probe/pair gap {gr}");
+
+    // Gauge g at distance s along the face is at z/(V t) = s sin(beta)/(V t) - 1
+    // (z from the undisturbed surface, keel at the surface at t = 0). Its
+    // time-averaged Cp where it lies in [-0.8, -0.3] agrees with the probes'.
+    let g = read_csv(&riemann.out.join("gauges.csv"));
+    assert_eq!(g.len(), riemann.t.len(), "a gauge row per body.csv row");
+    assert_eq!(g[0].len(), 5);
+    let q = 0.5 * 1000.0 * 25.0;
+    let (mut sum, mut n) = (0.0, 0);
+    for row in &g {
+        let t = row[0];
+        if t < 0.3 * riemann.end {
+            continue;
+        }
+        for (k, s) in [0.05, 0.1, 0.15, 0.2].iter().enumerate() {
+            let z = s * 30f64.to_radians().sin() / (5.0 * t) - 1.0;
+            if (-0.8..-0.3).contains(&z) {
+                sum += row[k + 1] / q;
+                n += 1;
+            }
+        }
+    }
+    let probes = cp_profile(&riemann.cp, 0.3 * riemann.end, riemann.end, -0.8, -0.3, 0.5)[0];
+    let gauge = sum / n as f64;
+    println!(
+        "gauges: mean Cp {gauge:.3} over {n} samples in z/(V t) [-0.8, -0.3]; probes {:.3}",
+        probes.mean
+    );
+    assert!(n > 20);
+    assert!((gauge / probes.mean - 1.0).abs() < 0.05);
 }

@@ -164,6 +164,43 @@ pub fn probes(faces: &[Face], dx: f64, offset: f64) -> Vec<Probe> {
     out
 }
 
+/// Gauges at distances `s` along the surface from the keel (positive up the
+/// right half: the inclined face, then the side; negative up the left),
+/// sampling `offset` into the fluid. They are probes of length zero.
+pub fn gauges(cfg: &Body, offset: f64) -> Vec<Probe> {
+    let b = cfg.half_breadth;
+    let rise = cfg.knuckle_rise();
+    let face = (b * b + rise * rise).sqrt();
+    let (sb, cb) = cfg.deadrise_deg.to_radians().sin_cos();
+    cfg.gauges
+        .iter()
+        .map(|&s| {
+            let side = if s < 0.0 { -1.0 } else { 1.0 };
+            let d = s.abs();
+            let (surface, normal, face_index) = if d <= face {
+                (
+                    Vec2::new(side * d * cb, d * sb),
+                    Vec2::new(side * sb, -cb),
+                    if side > 0.0 { 0 } else { 1 },
+                )
+            } else {
+                (
+                    Vec2::new(side * b, rise + d - face),
+                    Vec2::new(side, 0.0),
+                    if side > 0.0 { 2 } else { 3 },
+                )
+            };
+            Probe {
+                face: face_index,
+                surface,
+                at: surface + normal * offset,
+                normal,
+                ds: 0.0,
+            }
+        })
+        .collect()
+}
+
 /// Rigid motion of the body at one instant: the velocity and acceleration of
 /// any of its points follow from those of the centre of mass,
 ///     u(x) = V + omega e_z x r,    a(x) = A + alpha e_z x r - omega^2 r,    r = x - X_c.
@@ -228,6 +265,8 @@ pub struct RigidBody {
     /// Faces and probes in the body frame, relative to the keel (at theta = 0).
     pub faces: Vec<Face>,
     pub probes: Vec<Probe>,
+    /// The pressure gauges (`body.gauges`), in the same frame.
+    pub gauges: Vec<Probe>,
     /// Keel position (m).
     pub keel: Vec2,
     /// Keel position at t = 0 (m).
@@ -255,6 +294,7 @@ impl RigidBody {
             config: config.clone(),
             faces,
             probes,
+            gauges: gauges(config, config.probe_offset * dx),
             keel,
             keel0: keel,
             theta: 0.0,
@@ -348,6 +388,14 @@ impl RigidBody {
             .collect()
     }
 
+    /// Where the gauges sample now (m).
+    pub fn gauge_points(&self) -> Vec<Vec2> {
+        self.gauges
+            .iter()
+            .map(|p| self.keel + rotate(p.at, self.theta))
+            .collect()
+    }
+
     /// The surface points the probes stand for, now (m).
     pub fn probe_surfaces(&self) -> Vec<Vec2> {
         self.probes
@@ -380,6 +428,7 @@ mod tests {
 
     fn wedge(beta: f64, side: f64) -> Body {
         Body {
+            gauges: vec![],
             shape: Default::default(),
             deadrise_deg: beta,
             half_breadth: 0.25,

@@ -545,6 +545,11 @@ pub struct Body {
     /// Fraction of the half-breadth wetted (Wagner) at the default end time.
     #[serde(default = "default_wetted_fraction")]
     pub wetted_fraction: f64,
+    /// Pressure gauges fixed on the surface: distances (m) along it from the
+    /// keel, positive up the right half, negative up the left; written to
+    /// gauges.csv every series row.
+    #[serde(default)]
+    pub gauges: Vec<f64>,
     /// Mass per metre of span (kg/m), for free motion.
     #[serde(default)]
     pub mass: Option<f64>,
@@ -1182,6 +1187,13 @@ impl Case {
         }
         if let Some(b) = &self.body {
             check_body(b)?;
+            if self.symmetry.enabled && b.gauges.iter().any(|&g| g < 0.0) {
+                return Err(CaseError::new(
+                    "body.gauges",
+                    "a negative position lies on the left half, which the symmetry plane \
+                     leaves out; give its mirror image (the same distance, positive)",
+                ));
+            }
             let e = b.external_force;
             let sideways =
                 b.is_free(Dof::X) || b.is_free(Dof::Rotation) || e[0] != 0.0 || e[2] != 0.0;
@@ -1378,6 +1390,18 @@ fn check_body(b: &Body) -> Result<(), CaseError> {
             "body.probe_offset",
             format!("must lie in [0, 2] spacings, got {}", b.probe_offset),
         ));
+    }
+    let reach = b.half_breadth / b.deadrise_deg.to_radians().cos() + b.side_height;
+    for (k, &g) in b.gauges.iter().enumerate() {
+        if !(g.is_finite() && g.abs() <= reach) {
+            return Err(CaseError::new(
+                "body.gauges",
+                format!(
+                    "gauge {k} at {g} m is off the wetted surface, which reaches {reach:.4} m \
+                     from the keel along each half (face and side)"
+                ),
+            ));
+        }
     }
     if !(b.wetted_fraction > 0.0 && b.wetted_fraction <= 1.0) {
         return Err(CaseError::new(

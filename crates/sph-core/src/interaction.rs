@@ -240,7 +240,7 @@ impl<'a> Pairs<'a> {
         if self.acoustic && fluid_a && (kb == ka || (!fluid_b && (!TWO_PHASE || ka == Kind::Fluid)))
         {
             let (rho_a, rho_b) = (f.rho_diffused[a], f.rho_diffused[b]);
-            let k = r_ab.dot(grad) / r_ab.norm();
+            let k = riemann::along(r_ab, grad);
             let rho_h = d.rho0_g_c2.dot(r_ab);
             dr += riemann::density(rho_a, rho_b, rho_h, m_b, d.c0_rho0, k);
         }
@@ -304,7 +304,7 @@ impl<'a> Pairs<'a> {
         };
         let (mut da, mut db) = (m_b * c + da, m_a * c + db);
         if self.acoustic {
-            let k = r_ab.dot(grad) / r_ab.norm();
+            let k = riemann::along(r_ab, grad);
             let rho_h = d.rho0_g_c2.dot(r_ab);
             // b's share: r_ba = -r_ab and grad_b W = -grad, so k is the same.
             da += riemann::density(rho_a, rho_b, rho_h, m_b, d.c0_rho0, k);

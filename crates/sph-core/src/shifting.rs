@@ -53,6 +53,22 @@ pub struct Sums {
 }
 
 impl Sums {
+    /// One neighbour's share: grad W `g`, tensile bracket `t`, the L term `l`
+    /// (all without the volume) and the neighbour's volume `v`.
+    #[inline(always)]
+    fn add(&mut self, g: Vec2, t: f64, l: [f64; 3], v: f64) {
+        self.grad_v += g * v;
+        self.grad_c += g * (t * v);
+        for (x, y) in self.l.iter_mut().zip(l) {
+            *x += y * v;
+        }
+    }
+
+    fn merge(&mut self, o: &Sums) {
+        self.add(o.grad_v, 0.0, o.l, 1.0);
+        self.grad_c += o.grad_c;
+    }
+
     /// The smaller eigenvalue of L.
     pub fn lambda(&self) -> f64 {
         let [a, b, c] = self.l;
@@ -79,7 +95,51 @@ impl Sums {
     }
 }
 
-/// The sums of particle a (a fluid particle).
+/// The pair (a, b) counts in the sums: not across an air-water interface.
+#[inline(always)]
+fn counts(ka: Kind, kb: Kind) -> bool {
+    !(ka.is_fluid() && kb.is_fluid() && ka != kb)
+}
+
+/// Constants of the pair sums.
+#[derive(Clone, Copy)]
+struct Pair<'a> {
+    kernel: crate::kernel::Kernel,
+    inv_w_dx: f64,
+    rho: &'a [f64],
+    mass: &'a [f64],
+    kind: &'a [Kind],
+}
+
+impl Pair<'_> {
+    /// a's share of the pair with b, and (the same terms with V_a for V_b and
+    /// the gradient reversed) b's.
+    #[inline(always)]
+    fn add(&self, s: &mut Sums, b: usize, r_ab: &Vec2, r2: f64) {
+        let (g, t, l) = self.terms(r_ab, r2);
+        s.add(g, t, l, self.mass[b] / self.rho[b]);
+    }
+
+    /// grad W, the tensile bracket, and -F r_ab (x) r_ab, without the volume.
+    #[inline(always)]
+    fn terms(&self, r_ab: &Vec2, r2: f64) -> (Vec2, f64, [f64; 3]) {
+        let r = r2.sqrt();
+        let f = self.kernel.f(r);
+        let q = self.kernel.w(r) * self.inv_w_dx;
+        let t = 1.0 + R * (q * q) * (q * q);
+        (
+            r_ab * f,
+            t,
+            [
+                -f * r_ab.x * r_ab.x,
+                -f * r_ab.x * r_ab.y,
+                -f * r_ab.y * r_ab.y,
+            ],
+        )
+    }
+}
+
+/// The sums of particle a (a fluid particle), gathered from its neighbours.
 pub fn sums(
     prm: &Params,
     cells: &CellList,
@@ -89,29 +149,116 @@ pub fn sums(
     kind: &[Kind],
     a: usize,
 ) -> Sums {
-    let kernel = prm.kernel;
-    let s2 = kernel.support().powi(2);
-    let w_dx = kernel.w(prm.dx);
+    let s2 = prm.kernel.support().powi(2);
+    let pair = Pair {
+        kernel: prm.kernel,
+        inv_w_dx: 1.0 / prm.kernel.w(prm.dx),
+        rho,
+        mass,
+        kind,
+    };
     let ka = kind[a];
     let mut s = Sums::default();
     cells.for_each_neighbour(pos, &pos[a], s2, prm.mirror.as_ref(), |b, r_ab, r2, m| {
-        let kb = kind[b];
-        if (b == a && !m) || (kb.is_fluid() && kb != ka) {
-            return;
+        if (b != a || m) && counts(ka, kind[b]) {
+            pair.add(&mut s, b, &r_ab, r2);
         }
-        let r = r2.sqrt();
-        let f = kernel.f(r);
-        let v_b = mass[b] / rho[b];
-        let grad = r_ab * (f * v_b);
-        let q = kernel.w(r) / w_dx;
-        s.grad_v += grad;
-        s.grad_c += grad * (1.0 + R * (q * q) * (q * q));
-        let fv = -f * v_b;
-        s.l[0] += fv * r_ab.x * r_ab.x;
-        s.l[1] += fv * r_ab.x * r_ab.y;
-        s.l[2] += fv * r_ab.y * r_ab.y;
     });
     s
+}
+
+/// The same sums for every particle (zero but for the water), each pair of a
+/// block of cell rows taken once (`CellList::visit_half`, as the single-phase
+/// interaction passes do): the same sums as [`sums`] in another order.
+pub fn all_sums(
+    prm: &Params,
+    cells: &CellList,
+    pos: &[Vec2],
+    rho: &[f64],
+    mass: &[f64],
+    kind: &[Kind],
+    out: &mut [Sums],
+) {
+    struct Half<'p, 'a> {
+        pair: Pair<'a>,
+        a: usize,
+        own: bool,
+        first: usize,
+        out: &'p mut [Sums],
+        sum: Sums,
+    }
+    impl crate::cells::Visit for Half<'_, '_> {
+        #[inline(always)]
+        fn visit(&mut self, b: usize, r_ab: Vec2, r2: f64, m: bool) {
+            let k = self.pair.kind;
+            if (b != self.a || m) && counts(k[self.a], k[b]) {
+                self.pair.add(&mut self.sum, b, &r_ab, r2);
+            }
+        }
+    }
+    impl crate::cells::VisitHalf for Half<'_, '_> {
+        #[inline(always)]
+        fn visit_both(&mut self, b: usize, r_ab: Vec2, r2: f64) {
+            let (k, a) = (self.pair.kind, self.a);
+            let theirs = k[b] == Kind::Fluid;
+            if !(self.own || theirs) || !counts(k[a], k[b]) {
+                return;
+            }
+            let (g, t, l) = self.pair.terms(&r_ab, r2);
+            let (m, rho) = (self.pair.mass, self.pair.rho);
+            if self.own {
+                self.sum.add(g, t, l, m[b] / rho[b]);
+            }
+            // b's share: grad_b W_ba = -grad_a W_ab, L's term is even.
+            if theirs {
+                self.out[b - self.first].add(-g, t, l, m[a] / rho[a]);
+            }
+        }
+    }
+    /// The blocks in parallel, each with its own part of `out`, by halving.
+    fn blocks(
+        bounds: &[u32],
+        out: &mut [Sums],
+        f: &(impl Fn(std::ops::Range<usize>, &mut [Sums]) + Sync),
+    ) {
+        match bounds.len() {
+            0 | 1 => {}
+            2 => f(bounds[0] as usize..bounds[1] as usize, out),
+            len => {
+                let mid = len / 2;
+                let (lo, hi) = out.split_at_mut((bounds[mid] - bounds[0]) as usize);
+                rayon::join(
+                    || blocks(&bounds[..=mid], lo, f),
+                    || blocks(&bounds[mid..], hi, f),
+                );
+            }
+        }
+    }
+    let pair = Pair {
+        kernel: prm.kernel,
+        inv_w_dx: 1.0 / prm.kernel.w(prm.dx),
+        rho,
+        mass,
+        kind,
+    };
+    let (s2, mirror) = (prm.kernel.support().powi(2), prm.mirror.as_ref());
+    blocks(&cells.blocks, out, &|block, out| {
+        out.fill(Sums::default());
+        let first = block.start;
+        for a in block.clone() {
+            let own = kind[a] == Kind::Fluid;
+            let half = Half {
+                pair,
+                a,
+                own,
+                first,
+                out: &mut *out,
+                sum: Sums::default(),
+            };
+            let sum = cells.visit_half(pos, a, &block, s2, mirror, own, half).sum;
+            out[a - first].merge(&sum);
+        }
+    });
 }
 
 /// The shift of each particle for a step dt (zero for all but the water).
@@ -125,17 +272,21 @@ pub fn displacements(
     mass: &[f64],
     kind: &[Kind],
     dt: f64,
+    sums_out: &mut Vec<Sums>,
     out: &mut [Vec2],
 ) {
     let ah = prm.shifting_coef * prm.h * dt;
     let cap = MAX_SHIFT * prm.dx;
     let surface = prm.shifting == Shifting::Fickian;
+    sums_out.resize(pos.len(), Sums::default());
+    all_sums(prm, cells, pos, rho, mass, kind, sums_out);
+    let sums_out = &*sums_out;
     out.par_iter_mut().enumerate().for_each(|(a, d)| {
         *d = Vec2::zeros();
         if kind[a] != Kind::Fluid {
             return;
         }
-        let s = sums(prm, cells, pos, rho, mass, kind, a);
+        let s = sums_out[a];
         let mut dr = -s.grad_c * (ah * vel[a].norm());
         if surface {
             let lambda = s.lambda();
@@ -183,6 +334,7 @@ mod tests {
             &pt.mass,
             &pt.kind,
             1e-3,
+            &mut Vec::new(),
             &mut out,
         );
         (sim, out)
@@ -273,5 +425,48 @@ mod tests {
         for l in &surface {
             assert!(*l > SURFACE && *l < 0.6, "surface lambda {l}");
         }
+    }
+
+    #[test]
+    fn the_half_pass_gives_the_gathered_sums() {
+        // A disturbed tank with its walls, so that the pairs are not symmetric.
+        let (mut sim, _) = shifts("surface", 1.0);
+        for (i, x) in sim.particles.pos.iter_mut().enumerate() {
+            let k = i as f64;
+            *x += Vec2::new((k * 0.37).sin(), (k * 0.73).cos()) * (0.1 * 0.05);
+        }
+        let pt = &sim.particles;
+        let mut all = vec![Sums::default(); pt.len()];
+        all_sums(
+            &sim.params,
+            sim.cells(),
+            &pt.pos,
+            &pt.rho,
+            &pt.mass,
+            &pt.kind,
+            &mut all,
+        );
+        let mut worst: f64 = 0.0;
+        for (a, h) in all.iter().enumerate() {
+            if pt.kind[a] != Kind::Fluid {
+                continue;
+            }
+            let g = sums(
+                &sim.params,
+                sim.cells(),
+                &pt.pos,
+                &pt.rho,
+                &pt.mass,
+                &pt.kind,
+                a,
+            );
+            worst = worst
+                .max((g.grad_c - h.grad_c).norm())
+                .max((g.grad_v - h.grad_v).norm());
+            for q in 0..3 {
+                worst = worst.max((g.l[q] - h.l[q]).abs());
+            }
+        }
+        assert!(worst < 1e-10, "largest difference {worst}");
     }
 }

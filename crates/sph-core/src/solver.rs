@@ -62,6 +62,7 @@ pub struct Simulation {
     grad_rho: Vec<Vec2>,
     /// Each particle's shift of the last step (particle shifting only).
     shift: Vec<Vec2>,
+    shift_sums: Vec<crate::shifting::Sums>,
     /// The moving body, if the scene has one.
     pub body: Option<RigidBody>,
     /// Force of the fluid on the (whole) body from the last momentum pass (N/m).
@@ -119,6 +120,7 @@ impl Simulation {
             normal: Vec::new(),
             grad_rho: Vec::new(),
             shift: Vec::new(),
+            shift_sums: Vec::new(),
             body,
             body_force: Vec2::zeros(),
             body_moment: 0.0,
@@ -498,6 +500,7 @@ impl Simulation {
             &pt.mass,
             &pt.kind,
             dt,
+            &mut self.shift_sums,
             &mut self.shift,
         );
         pt.pos
@@ -657,6 +660,15 @@ impl Simulation {
         crate::probes::body_samples(self, b)
     }
 
+    /// Pressure at the body's gauges (`body.gauges`): the Shepard sample
+    /// `probe_offset` dx into the water, zero where it finds the surface dry.
+    pub fn gauge_samples(&self) -> Vec<crate::probes::Sample> {
+        let Some(b) = &self.body else {
+            return Vec::new();
+        };
+        crate::probes::sample_pressure(self, &b.gauge_points())
+    }
+
     /// The force on the body from its probes: F = - sum_k p_k n_k ds_k (N/m);
     /// rejected (dry) samples count as zero pressure.
     pub fn probe_force(&self, samples: &[crate::probes::Sample]) -> Vec2 {
@@ -746,6 +758,7 @@ impl Simulation {
             + b(&self.normal)
             + b(&self.grad_rho)
             + b(&self.shift)
+            + b(&self.shift_sums)
     }
 }
 

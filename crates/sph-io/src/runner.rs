@@ -232,7 +232,7 @@ pub fn check_memory(case: &Case, available: Option<u64>) -> Result<(), RunError>
 }
 
 /// The text outputs a checkpoint records the size of (truncated back on resume).
-const TEXT_OUTPUTS: [&str; 3] = ["body.csv", "cp.csv", "probes.csv"];
+const TEXT_OUTPUTS: [&str; 4] = ["body.csv", "cp.csv", "probes.csv", "gauges.csv"];
 
 fn run_in_pool(
     case: &Case,
@@ -549,6 +549,8 @@ struct BodyOutput {
     h5: crate::h5::BodyWriter,
     csv: std::io::BufWriter<std::fs::File>,
     cp: Option<(std::io::BufWriter<std::fs::File>, CpScale)>,
+    /// gauges.csv (`body.gauges`): t, then the pressure (Pa) at each gauge.
+    gauges: Option<std::io::BufWriter<std::fs::File>>,
 }
 
 /// What turns a probe pressure into the similarity coordinates of wedge.md.
@@ -607,6 +609,15 @@ impl BodyOutput {
         }
         .map_err(|e| e.to_string())?;
         let sizes = resume.map(|r| r.1);
+        let gauges = if b.gauges.is_empty() {
+            None
+        } else {
+            let names: Vec<String> = (0..b.gauges.len()).map(|i| format!("g{i}")).collect();
+            Some(
+                text_output(dir, "gauges.csv", &format!("t,{}", names.join(",")), sizes)
+                    .map_err(|e| format!("gauges.csv: {e}"))?,
+            )
+        };
         let csv = text_output(
             dir,
             "body.csv",
@@ -630,12 +641,20 @@ impl BodyOutput {
         } else {
             None
         };
-        Ok(BodyOutput { h5, csv, cp })
+        Ok(BodyOutput {
+            h5,
+            csv,
+            cp,
+            gauges,
+        })
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
         use std::io::Write;
         if let Some((f, _)) = &mut self.cp {
+            f.flush()?;
+        }
+        if let Some(f) = &mut self.gauges {
             f.flush()?;
         }
         self.csv.flush()
@@ -645,6 +664,14 @@ impl BodyOutput {
         use std::io::Write;
         let b = sim.body.as_ref().expect("body output without body");
         let fp = sim.probe_force(&sim.probe_samples());
+        if let Some(g) = &mut self.gauges {
+            let vals: Vec<String> = sim
+                .gauge_samples()
+                .iter()
+                .map(|s| format!("{:.9e}", s.pressure))
+                .collect();
+            writeln!(g, "{:.9e},{}", sim.time, vals.join(","))?;
+        }
         let v = b.kin.vel;
         let f = sim.body_force;
         writeln!(

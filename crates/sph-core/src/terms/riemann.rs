@@ -41,7 +41,14 @@ pub fn pressure_sum(p_a: f64, p_b: f64, du: f64, z: f64, c0: f64) -> f64 {
 /// is 2 for a wall (the mirrored state), 1 for a fluid neighbour.
 #[inline]
 pub fn approach(v_ab: &Vec2, r_ab: &Vec2, r: f64, mirror: f64) -> f64 {
-    -mirror * v_ab.dot(r_ab) / r
+    // r = 0 only for a particle on a symmetry plane and its own image: no pair.
+    -mirror * v_ab.dot(r_ab) / r.max(f64::MIN_POSITIVE)
+}
+
+/// e_ab . grad_a W_ab (zero for a particle and its image on a symmetry plane).
+#[inline]
+pub fn along(r_ab: &Vec2, grad: &Vec2) -> f64 {
+    r_ab.dot(grad) / r_ab.norm().max(f64::MIN_POSITIVE)
 }
 
 /// The continuity's Riemann part for a from b:
@@ -73,6 +80,13 @@ mod tests {
         // From du = c0 / 3 on, the full acoustic jump Z du.
         let du = 60.0;
         assert!((pressure_sum(0.0, 0.0, du, z, c0) - z * du).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_particle_on_a_symmetry_plane_and_its_image_make_no_pair() {
+        let z = Vec2::zeros();
+        assert_eq!(approach(&Vec2::new(1.0, 2.0), &z, 0.0, 1.0), 0.0);
+        assert_eq!(along(&z, &z), 0.0);
     }
 
     #[test]

@@ -307,6 +307,17 @@ class Results:
         d = np.genfromtxt(p, delimiter=",", names=True, ndmin=1)
         return {name: np.atleast_1d(d[name]) for name in d.dtype.names}
 
+    @property
+    def gauges(self) -> Optional[Dict[str, np.ndarray]]:
+        """The body's pressure gauges from gauges.csv, every series row: ``t``
+        and ``g0``, ``g1``, ... (Pa), gauge k at ``body.gauges[k]`` along the
+        surface from the keel; None when the case has no gauges."""
+        p = self.path / "gauges.csv"
+        if not p.exists():
+            return None
+        d = np.genfromtxt(p, delimiter=",", names=True, ndmin=1)
+        return {name: np.atleast_1d(d[name]) for name in d.dtype.names}
+
     def probe_forces(self) -> np.ndarray:
         """Force of the probe pressures on the modelled body part at each probe
         sample, (samples, 2) in N/m (integrated in Rust)."""

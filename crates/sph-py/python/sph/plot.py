@@ -156,6 +156,28 @@ def body_history(out_dir, png) -> Path:
     return Path(png)
 
 
+def gauges(out_dir, png) -> Path:
+    """The pressure at each body gauge (gauges.csv) against time, labelled by
+    the gauge's distance along the surface from the keel (``body.gauges``)."""
+    plt = _plt()
+    res = Results(out_dir)
+    g = res.gauges
+    if g is None:
+        raise ValueError(f"{out_dir}: no gauges.csv (the case sets no body.gauges)")
+    where = _case(res).get("body", {}).get("gauges", [])
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for k, name in enumerate(n for n in g if n != "t"):
+        s = f"s = {where[k] * 1e3:.0f} mm" if k < len(where) else name
+        ax.plot(g["t"] * 1e3, g[name] / 1e3, label=s)
+    ax.set_xlabel("t (ms)")
+    ax.set_ylabel("gauge pressure (kPa)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    return Path(png)
+
+
 def drop_history(runs, png) -> Path:
     """Velocity and vertical force per metre of free-falling wedges against the
     Zhao, Faltinsen & Aarsnes (1996) drop test. ``runs`` maps a label to an
