@@ -1,7 +1,7 @@
 """The pressure-quality benchmark of issue 27 (a reported figure, not a CI test).
 
     python3 scripts/pressure_bench.py OUT [--dx 0.005,0.0025] [--variants classic,riemann,...]
-                                      [--deadrise 30] [--drop] [--threads 2]
+                                      [--deadrise 30] [--drop] [--threads 2] [--reuse]
 
 Runs cases/wedge.toml (constant speed, g = 0) with each pair-term variant at
 each dx and prints, for each run, the figures of the issue's target table:
@@ -52,6 +52,7 @@ parser.add_argument("--deadrise", type=float, default=30.0)
 parser.add_argument("--drop", action="store_true")
 parser.add_argument("--threads", default="2")
 parser.add_argument("--sph", default="target/release/sph")
+parser.add_argument("--reuse", action="store_true", help="keep the runs that completed (their metrics are recomputed)")
 args = parser.parse_args()
 
 
@@ -59,7 +60,9 @@ def run(case, out, ov):
     cmd = [args.sph, "run", case, "--out", str(out), "--overwrite", "--threads", args.threads]
     for k, v in ov.items():
         cmd += ["--set", f"{k}={v}"]
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    done = out / "summary.json"
+    if not (args.reuse and done.exists() and json.loads(done.read_text())["status"] == "completed"):
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     return " ".join(cmd)
 
 

@@ -264,6 +264,30 @@ def test_short_wedge_run_writes_cp_and_body(tmp_path):
                        "theta", "omega", "moment"]
 
 
+def test_gauges_read_back_and_plot(tmp_path):
+    # Gauges on the face of a coarse, short wedge entry: Results.gauges gives
+    # gauges.csv (a row per body.csv row, a column per gauge), a gauge below the
+    # water line reads a positive pressure by the end and one above it none,
+    # and sph.plot.gauges draws them.
+    import sph.plot
+
+    res = sph.run(
+        CASES / "wedge.toml",
+        tmp_path / "w",
+        overrides={"resolution.dx": 0.01, "sea.width": 0.8, "sea.depth": 0.4, "time.end": 0.003,
+                   "body.gauges": [0.01, 0.2]},
+        overwrite=True,
+    )
+    g = res.gauges
+    assert list(g) == ["t", "g0", "g1"]
+    assert len(g["t"]) == len(res.motion["t"])
+    # At 3 ms the keel is 15 mm down: 10 mm along the face is under water
+    # (5 mm up), 0.2 m is 0.1 m up, dry.
+    assert g["g0"][-1] > 0.0 and g["g1"][-1] == 0.0
+    png = sph.plot.gauges(tmp_path / "w", tmp_path / "g.png")
+    assert png.exists() and png.stat().st_size > 1000
+
+
 def test_free_body_motion_reads_back_and_falls_as_g_t2_over_2(tmp_path):
     # A floating-wedge case with the body lifted clear of the water: Results.motion
     # gives body.csv as arrays, and the keel falls as g t^2 / 2 (exact for the
