@@ -415,6 +415,18 @@ impl RigidBody {
             .fold(f64::NEG_INFINITY, f64::max)
     }
 
+    /// The outward normal, now, of the face nearest a point (a body
+    /// particle: the face it was laid under).
+    pub fn normal_at(&self, x: &Vec2) -> Vec2 {
+        let q = rotate(x - self.keel, -self.theta);
+        let face = self
+            .faces
+            .iter()
+            .min_by(|a, b| a.distance(&q).total_cmp(&b.distance(&q)))
+            .expect("a body has faces");
+        rotate(face.normal, self.theta)
+    }
+
     /// A probe's outward normal now.
     pub fn probe_normal(&self, p: &Probe) -> Vec2 {
         rotate(p.normal, self.theta)
@@ -448,6 +460,19 @@ mod tests {
             external_force: [0.0; 3],
             release_time: 0.0,
         }
+    }
+
+    #[test]
+    fn a_body_particle_takes_the_normal_of_its_face() {
+        let body = RigidBody::new(&wedge(30.0, 0.0), 0.01, 3, false);
+        let (sb, cb) = 30f64.to_radians().sin_cos();
+        // Half a spacing under the right face, halfway to the knuckle.
+        let face = Vec2::new(0.1 * cb, 0.1 * sb) - Vec2::new(sb, -cb) * 0.005;
+        let n = body.normal_at(&(body.keel + face));
+        assert!((n - Vec2::new(sb, -cb)).norm() < 1e-12, "{n:?}");
+        let left = Vec2::new(-face.x, face.y);
+        let n = body.normal_at(&(body.keel + left));
+        assert!((n - Vec2::new(-sb, -cb)).norm() < 1e-12, "{n:?}");
     }
 
     #[test]

@@ -51,6 +51,8 @@ pub struct Fields<'a> {
     pub kind: &'a [Kind],
     /// Velocity a wall particle shows to the viscous term (no-slip ghost velocity).
     pub ghost: &'a [Vec2],
+    /// A wall particle's outward normal (Adami walls; zero otherwise).
+    pub wall_normal: &'a [Vec2],
 }
 
 /// A neighbour's velocity, mirrored for an image.
@@ -186,7 +188,11 @@ impl<'a> Pairs<'a> {
             pressure::interface(m_b, p_a, p_b, rho_a, rho_b, z_a, z_b, grad)
         } else if self.acoustic && (kb == ka || !fluid_b) {
             let v_ab = va - seen(&f.vel[b], m, mirror);
-            let du = riemann::approach(&v_ab, r_ab, r, if fluid_b { 1.0 } else { 2.0 });
+            let du = if fluid_b {
+                riemann::approach(&v_ab, r_ab, r, 1.0)
+            } else {
+                riemann::wall_approach(&v_ab, &seen(&f.wall_normal[b], m, mirror), r_ab, r)
+            };
             let eos = prm.eos_of(ka);
             let sum = riemann::pressure_sum(p_a, p_b, du, eos.rho0 * eos.c0, eos.c0);
             pressure::pressure(m_b, sum, 0.0, f.inv_rho[a] * f.inv_rho[b], grad)
@@ -1163,7 +1169,7 @@ pub fn body_force(prm: &Params, cells: &CellList, f: &Fields, centre: Vec2) -> (
                 // The pair pressure of the fluid's own momentum term (Pairs::momentum).
                 let sum = if prm.riemann {
                     let v_fw = seen(&f.vel[b], m, mirror) - f.vel[w];
-                    let du = riemann::approach(&v_fw, &r_fw, r2.sqrt(), 2.0);
+                    let du = riemann::wall_approach(&v_fw, &f.wall_normal[w], &r_fw, r2.sqrt());
                     let eos = prm.eos_of(kf);
                     riemann::pressure_sum(f.p[b], p_w, du, eos.rho0 * eos.c0, eos.c0)
                 } else {

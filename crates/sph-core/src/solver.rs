@@ -54,6 +54,8 @@ pub struct Simulation {
     scratch: Scratch,
     wall: Vec<WallState>,
     ghost: Vec<Vec2>,
+    /// Each wall particle's outward normal (Adami walls; zero otherwise).
+    wall_normal: Vec<Vec2>,
     /// The pressure each wall particle shows the air (two-phase runs only).
     p_air: Vec<f64>,
     /// Colour gradients (surface tension only).
@@ -116,6 +118,7 @@ impl Simulation {
             scratch: Scratch::default(),
             wall: vec![WallState::default(); n],
             ghost: vec![Vec2::zeros(); n],
+            wall_normal: vec![Vec2::zeros(); n],
             p_air: Vec::new(),
             normal: Vec::new(),
             grad_rho: Vec::new(),
@@ -199,16 +202,28 @@ impl Simulation {
                             };
                         });
                 }
+                let body = self.body.as_ref();
                 self.pressure
                     .par_iter_mut()
                     .zip(pt.rho.par_iter_mut())
-                    .zip(self.ghost.par_iter_mut())
+                    .zip(
+                        self.ghost
+                            .par_iter_mut()
+                            .zip(self.wall_normal.par_iter_mut()),
+                    )
                     .enumerate()
-                    .for_each(|(i, ((p, rho), gv))| {
+                    .for_each(|(i, ((p, rho), (gv, nw)))| {
                         if pt.kind[i].is_solid() {
                             *p = wall[i].p;
                             *rho = wall[i].rho;
                             *gv = wall[i].ghost;
+                        }
+                        if prm.riemann {
+                            *nw = match (pt.kind[i], body) {
+                                (Kind::Wall, _) => walls::tank_normal(&pt.pos[i], prm.tank),
+                                (Kind::Body, Some(b)) => b.normal_at(&pt.pos[i]),
+                                _ => Vec2::zeros(),
+                            };
                         }
                     });
             }
@@ -243,6 +258,7 @@ impl Simulation {
             mass: &pt.mass,
             kind: &pt.kind,
             ghost: &self.ghost,
+            wall_normal: &self.wall_normal,
         };
         match prm.scheme {
             Scheme::Symplectic => {
@@ -319,6 +335,7 @@ impl Simulation {
             mass: &pt.mass,
             kind: &pt.kind,
             ghost: &self.ghost,
+            wall_normal: &self.wall_normal,
         };
         if self.params.diffusion == DensityDiffusion::Antuono {
             self.grad_rho.resize(pt.len(), Vec2::zeros());
@@ -754,6 +771,7 @@ impl Simulation {
             + b(&self.order)
             + b(&self.wall)
             + b(&self.ghost)
+            + b(&self.wall_normal)
             + b(&self.p_air)
             + b(&self.normal)
             + b(&self.grad_rho)

@@ -158,3 +158,39 @@ pub fn adami_extrapolate(
         };
     });
 }
+
+/// The outward normal of the tank wall a wall particle belongs to, from its
+/// position (the tank's inner corner is the origin): +y under the bottom, -x
+/// past the right wall, and so on; in a corner the two added and normalised.
+pub fn tank_normal(x: &Vec2, (width, height): (f64, f64)) -> Vec2 {
+    let mut n = Vec2::zeros();
+    if x.y < 0.0 {
+        n.y += 1.0;
+    }
+    if x.y > height {
+        n.y -= 1.0;
+    }
+    if x.x < 0.0 {
+        n.x += 1.0;
+    }
+    if x.x > width {
+        n.x -= 1.0;
+    }
+    n.try_normalize(0.0).unwrap_or_else(Vec2::zeros)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tank_normals_point_into_the_tank() {
+        let t = (2.0, 1.0);
+        assert_eq!(tank_normal(&Vec2::new(1.0, -0.01), t), Vec2::new(0.0, 1.0));
+        assert_eq!(tank_normal(&Vec2::new(2.01, 0.5), t), Vec2::new(-1.0, 0.0));
+        assert_eq!(tank_normal(&Vec2::new(1.0, 1.01), t), Vec2::new(0.0, -1.0));
+        let c = tank_normal(&Vec2::new(-0.01, -0.01), t);
+        assert!((c - Vec2::new(1.0, 1.0) / 2f64.sqrt()).norm() < 1e-15);
+        assert_eq!(tank_normal(&Vec2::new(1.0, 0.5), t), Vec2::zeros());
+    }
+}

@@ -22,8 +22,13 @@
 //! b, so momentum is still conserved pair by pair.
 //!
 //! A wall particle (Adami's extrapolated pressure, the wall's own velocity)
-//! is the right state seen through a mirror, as SPHinXsys's wall contact
-//! takes it: the approach speed is 2 (v_b - v_a) . e_ab.
+//! is the right state seen through a mirror in the wall, as SPHinXsys's wall
+//! contact takes it: the approach speed is 2 (v_w - v_a) . n, with n the
+//! wall's outward normal (`walls::tank_normal`, `RigidBody::normal_at`).
+//! Taken along the pair's line e_ab instead, water sliding along a wall makes
+//! a jump that the limiter keeps one-signed: measured, it drags a dam-break
+//! front (8.6 % behind the reference at dx = 0.04 m against 1.7 %) and adds
+//! 7 to 10 % to the wedge's load (docs/pressure.md).
 
 use crate::particles::Vec2;
 
@@ -43,6 +48,20 @@ pub fn pressure_sum(p_a: f64, p_b: f64, du: f64, z: f64, c0: f64) -> f64 {
 pub fn approach(v_ab: &Vec2, r_ab: &Vec2, r: f64, mirror: f64) -> f64 {
     // r = 0 only for a particle on a symmetry plane and its own image: no pair.
     -mirror * v_ab.dot(r_ab) / r.max(f64::MIN_POSITIVE)
+}
+
+/// u_L - u_R of a fluid particle a and a wall particle of outward normal n,
+/// the right state mirrored in the wall: 2 (v_w - v_a) . n, so that water
+/// sliding along the wall makes no jump (along e_ab it would, one-signed under
+/// the limiter: a drag on a jet running up the face and on a dam-break front).
+/// A wall without a normal (DBC) is taken along e_ab.
+#[inline]
+pub fn wall_approach(v_aw: &Vec2, n: &Vec2, r_ab: &Vec2, r: f64) -> f64 {
+    if *n == Vec2::zeros() {
+        approach(v_aw, r_ab, r, 2.0)
+    } else {
+        -2.0 * v_aw.dot(n)
+    }
 }
 
 /// e_ab . grad_a W_ab (zero for a particle and its image on a symmetry plane).
@@ -87,6 +106,22 @@ mod tests {
         let z = Vec2::zeros();
         assert_eq!(approach(&Vec2::new(1.0, 2.0), &z, 0.0, 1.0), 0.0);
         assert_eq!(along(&z, &z), 0.0);
+    }
+
+    #[test]
+    fn water_sliding_along_a_wall_makes_no_jump() {
+        let n = Vec2::new(0.0, 1.0);
+        let r_ab = Vec2::new(0.6, 0.8);
+        // Sliding at 10 m/s along the wall: no jump, whatever the pair's line.
+        assert_eq!(wall_approach(&Vec2::new(10.0, 0.0), &n, &r_ab, 1.0), 0.0);
+        // Moving into it at 0.5 m/s: the mirrored state approaches at 1 m/s.
+        assert_eq!(wall_approach(&Vec2::new(3.0, -0.5), &n, &r_ab, 1.0), 1.0);
+        // No normal (DBC walls): along the pair's line, mirrored.
+        let v = Vec2::new(-0.3, -0.4);
+        assert_eq!(
+            wall_approach(&v, &Vec2::zeros(), &r_ab, 1.0),
+            approach(&v, &r_ab, 1.0, 2.0)
+        );
     }
 
     #[test]
