@@ -53,6 +53,8 @@ parser.add_argument("--drop", action="store_true")
 parser.add_argument("--threads", default="2")
 parser.add_argument("--sph", default="target/release/sph")
 parser.add_argument("--reuse", action="store_true", help="keep the runs that completed (their metrics are recomputed)")
+parser.add_argument("--figure", type=Path, help="PNG: time-averaged Cp profiles of each variant at the last dx "
+                    "(and, with --drop, the raw drop-test force histories)")
 args = parser.parse_args()
 
 
@@ -150,6 +152,47 @@ def wedge_metrics(out, dx, V, beta):
                 steps=s.get("steps"), particles=s.get("particles"), wall_s=float(s["wall_seconds"])), T
 
 
+def draw(rows):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    drops = [r for r in rows if "drop_fy_std" in r]
+    fig, axes = plt.subplots(1, 2 if drops else 1, figsize=(12 if drops else 6.5, 4.5), squeeze=False)
+    ax = axes[0][0]
+    last = [r for r in rows if "peak_cp" in r]
+    dx = last[-1]["dx_mm"]
+    for r in (r for r in last if r["dx_mm"] == dx):
+        out = Path(r["command"].split("--out ")[1].split()[0])
+        d = csv_rows(out / "cp.csv")
+        sel = d[:, 0] >= 0.3 * d[:, 0].max()
+        e = np.arange(-1.0, 0.701, 0.05)
+        z = 0.5 * (e[1:] + e[:-1])
+        m = [d[sel & (d[:, 1] >= a) & (d[:, 1] < b), 2] for a, b in zip(e[:-1], e[1:])]
+        ax.plot(z, [x.mean() if len(x) else np.nan for x in m], label=r["variant"])
+    ax.plot([SIM_PEAK[30.0][1]], [SIM_PEAK[30.0][0]], "k*", ms=12, label="similarity peak")
+    ax.set_xlabel("z / (V t)")
+    ax.set_ylabel("Cp, time-averaged over [0.3 T, T]")
+    ax.set_title(f"30 deg wedge, dx = {dx:g} mm (Shepard probes)")
+    ax.legend(fontsize=8)
+    if drops:
+        ax = axes[0][1]
+        for r in drops:
+            out = Path(r["command"].split("--out ")[1].split()[0])
+            b = csv_rows(out / "body.csv")
+            ax.plot(b[:, 0] * 1e3, b[:, 6] / 1e3, lw=0.8, label=f"{r['variant']} (raw pair force)")
+        tf, ff = np.array(SECTION_FORCE).T
+        ax.plot(tf * 1e3, ff / 0.2 / 1e3, "ko-", ms=3, label="measured (Zhao et al. 1996)")
+        ax.set_xlabel("t (ms)")
+        ax.set_ylabel("vertical force (kN/m)")
+        ax.set_title(f"drop test, dx = {drops[0]['dx_mm']:g} mm")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(args.figure, dpi=110)
+    print(args.figure)
+
+
 def main():
     rows = []
     beta = np.radians(args.deadrise)
@@ -197,6 +240,8 @@ def main():
                   f"max {fy[i] / 1e3:.1f} kN/m at {t[i] * 1e3:.1f} ms (measured 25.8 kN/m at 14.5 ms); "
                   f"velocity against 2D to 25 ms: {dv:.3f} m/s", flush=True)
             print(f"    {cmd}", flush=True)
+    if args.figure:
+        draw(rows)
     args.out.mkdir(parents=True, exist_ok=True)
     keys = sorted({k for r in rows for k in r}, key=lambda k: (k == "command", k))
     with open(args.out / "pressure_bench.csv", "w", newline="") as f:

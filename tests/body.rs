@@ -302,3 +302,64 @@ fn drop_test_velocity_and_force_match_the_measurements() {
         "the flow climbs the side: {side_wet} m wet"
     );
 }
+
+/// Issue 27 on the drop test, at dx = 10 mm: after the flow separates at the
+/// knuckles (18 to 30 ms) the classic terms' raw pair force spikes (spray on
+/// the lid, water in tension beside the sides: std 25.2 kN/m over 20-25 ms,
+/// the largest raw force 50.1 kN/m at 22 ms, twice the measured peak). With
+/// the Riemann pair terms and shifting the raw force is as smooth as a running
+/// mean (1.1 to 1.3 kN/m: the release CLI and the test build round apart) and
+/// its largest value, 27.0 to 28.2 kN/m at 9.6 ms, is the entry's (measured
+/// 25.75 kN/m at 14.5 ms, Zhao's nonlinear 2D 33.2). The test
+/// asks under 3 kN/m, a largest force within 25 % of the measured peak before
+/// 17 ms, and the velocity within 0.2 m/s of the 2D reference to 25 ms; and,
+/// so that it can fail, the classic terms' spikes above 10 kN/m.
+#[test]
+fn riemann_terms_and_shifting_take_the_drop_tests_spikes_away() {
+    let run = |name: &str, set: &[&str]| {
+        let case = common::load("wedge_drop.toml", &[&["resolution.dx=0.01"], set].concat());
+        let b = Body::read(&common::run_into(name, &case));
+        (b.col("t"), b.col("vy"), b.col("fy"))
+    };
+    let std_late = |t: &[f64], fy: &[f64]| {
+        let w: Vec<f64> = (0..t.len())
+            .filter(|&i| (0.020..=0.025).contains(&t[i]))
+            .map(|i| fy[i])
+            .collect();
+        let mean = w.iter().sum::<f64>() / w.len() as f64;
+        (w.iter().map(|f| (f - mean).powi(2)).sum::<f64>() / w.len() as f64).sqrt()
+    };
+    let (t, _, fy) = run("drop_classic_10mm", &[]);
+    let classic = std_late(&t, &fy);
+    let (t, vy, fy) = run(
+        "drop_riemann_10mm",
+        &[
+            "physics.riemann=true",
+            "physics.alpha=0",
+            "physics.density_diffusion=none",
+            "physics.shifting=fickian",
+        ],
+    );
+    let clean = std_late(&t, &fy);
+    let k = (0..fy.len()).fold(0, |k, i| if fy[i] > fy[k] { i } else { k });
+    let dv = zhao::VELOCITY[1..]
+        .iter()
+        .map(|&(tr, _)| {
+            (-interp(tr, &t, &vy) - zhao::velocity_2d_from_measured_force(tr, 9.81)).abs()
+        })
+        .fold(0.0f64, f64::max);
+    let peak = zhao::force_per_metre(0.0145);
+    println!(
+        "raw fy std over 20-25 ms: classic {:.1} kN/m, Riemann + shifting {:.1} kN/m; \
+         largest {:.1} kN/m at {:.1} ms (measured {:.1}); velocity against 2D {dv:.3} m/s",
+        classic / 1e3,
+        clean / 1e3,
+        fy[k] / 1e3,
+        t[k] * 1e3,
+        peak / 1e3
+    );
+    assert!(classic > 10e3, "classic spikes {classic}");
+    assert!(clean < 3e3, "std {clean}");
+    assert!((fy[k] / peak - 1.0).abs() < 0.25 && t[k] < 0.017);
+    assert!(dv < 0.2, "velocity {dv}");
+}
