@@ -340,14 +340,34 @@ mod tests {
         (sim, out)
     }
 
+    /// The sums of particle a, gathered.
+    fn gathered(sim: &crate::Simulation, a: usize) -> Sums {
+        let pt = &sim.particles;
+        sums(
+            &sim.params,
+            sim.cells(),
+            &pt.pos,
+            &pt.rho,
+            &pt.mass,
+            &pt.kind,
+            a,
+        )
+    }
+
+    /// The height of the water's surface row.
+    fn water_top(sim: &crate::Simulation) -> f64 {
+        let pt = &sim.particles;
+        (0..pt.len())
+            .filter(|&i| pt.kind[i] == Kind::Fluid)
+            .map(|i| pt.pos[i].y)
+            .fold(f64::MIN, f64::max)
+    }
+
     #[test]
     fn a_regular_lattice_is_not_shifted_inside_and_its_surface_only_along_it() {
         let (sim, out) = shifts("surface", 1.0);
         let pt = &sim.particles;
-        let top = (0..pt.len())
-            .filter(|&i| pt.kind[i] == Kind::Fluid)
-            .map(|i| pt.pos[i].y)
-            .fold(f64::MIN, f64::max);
+        let top = water_top(&sim);
         let dx = sim.params.dx;
         for (i, &d) in out.iter().enumerate() {
             if pt.kind[i] != Kind::Fluid {
@@ -387,25 +407,14 @@ mod tests {
     fn lambda_is_one_inside_and_about_a_half_on_a_surface() {
         let (sim, _) = shifts("surface", 1.0);
         let pt = &sim.particles;
-        let top = (0..pt.len())
-            .filter(|&i| pt.kind[i] == Kind::Fluid)
-            .map(|i| pt.pos[i].y)
-            .fold(f64::MIN, f64::max);
+        let top = water_top(&sim);
         let dx = sim.params.dx;
         let (mut inside, mut surface) = (Vec::new(), Vec::new());
         for i in 0..pt.len() {
             if pt.kind[i] != Kind::Fluid {
                 continue;
             }
-            let s = sums(
-                &sim.params,
-                sim.cells(),
-                &pt.pos,
-                &pt.rho,
-                &pt.mass,
-                &pt.kind,
-                i,
-            );
+            let s = gathered(&sim, i);
             let x = pt.pos[i].x;
             if x < 3.0 * dx || x > sim.params.tank.0 - 3.0 * dx {
                 continue;
@@ -451,15 +460,7 @@ mod tests {
             if pt.kind[a] != Kind::Fluid {
                 continue;
             }
-            let g = sums(
-                &sim.params,
-                sim.cells(),
-                &pt.pos,
-                &pt.rho,
-                &pt.mass,
-                &pt.kind,
-                a,
-            );
+            let g = gathered(&sim, a);
             worst = worst
                 .max((g.grad_c - h.grad_c).norm())
                 .max((g.grad_v - h.grad_v).norm());
