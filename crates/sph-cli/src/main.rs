@@ -260,6 +260,14 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
             b.probes.len()
         );
         let c = &b.config;
+        if !c.gauges.is_empty() {
+            let at: Vec<String> = c.gauges.iter().map(|s| format!("{s}")).collect();
+            println!(
+                "gauges      {} on the surface at [{}] m from the keel, to gauges.csv",
+                at.len(),
+                at.join(", ")
+            );
+        }
         if let (sph_core::config::MotionKind::Free, Some(m)) = (c.motion, c.mass) {
             let free: Vec<&str> = c.free.iter().map(|d| d.name()).collect();
             let cm = c.centre_of_mass();
