@@ -377,6 +377,39 @@ impl CellList {
     }
 }
 
+/// A pass's outputs that can be cut at a particle index, for [`for_blocks`].
+pub trait SplitAt: Sized + Send {
+    fn split_at(self, k: usize) -> (Self, Self);
+}
+
+impl<T: Send> SplitAt for &mut [T] {
+    fn split_at(self, k: usize) -> (Self, Self) {
+        self.split_at_mut(k)
+    }
+}
+
+/// The blocks `bounds[0]..bounds[1]`, ... (`CellList::blocks`) in parallel,
+/// each with its part of `out`, by halving (no allocation). Each block writes
+/// only its own particles, so the sums do not depend on the thread count.
+pub fn for_blocks<O: SplitAt>(
+    bounds: &[u32],
+    out: O,
+    f: &(impl Fn(std::ops::Range<usize>, O) + Sync),
+) {
+    match bounds.len() {
+        0 | 1 => {}
+        2 => f(bounds[0] as usize..bounds[1] as usize, out),
+        len => {
+            let mid = len / 2;
+            let (lo, hi) = out.split_at((bounds[mid] - bounds[0]) as usize);
+            rayon::join(
+                || for_blocks(&bounds[..=mid], lo, f),
+                || for_blocks(&bounds[mid..], hi, f),
+            );
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -22,7 +22,7 @@
 //! density diffusion and XSPH act only between particles of one phase (across
 //! the interface they would smear the thousandfold density jump).
 
-use crate::cells::{visit_both_each, CellList, Mirror, Visit, VisitHalf};
+use crate::cells::{for_blocks, visit_both_each, CellList, Mirror, SplitAt, Visit, VisitHalf};
 use crate::config::{DensityDiffusion, PairLoop, WallModel};
 use crate::eos::Tait;
 use crate::kernel::WendlandF;
@@ -193,8 +193,7 @@ impl<'a> Pairs<'a> {
             } else {
                 riemann::wall_approach(&v_ab, &seen(&f.wall_normal[b], m, mirror), r_ab, r)
             };
-            let eos = prm.eos_of(ka);
-            let sum = riemann::pressure_sum(p_a, p_b, du, eos.rho0 * eos.c0, eos.c0);
+            let sum = riemann::pressure_sum(p_a, p_b, du, prm.eos_of(ka));
             pressure::pressure(m_b, sum, 0.0, f.inv_rho[a] * f.inv_rho[b], grad)
         } else {
             pressure::pressure(m_b, p_a, p_b, f.inv_rho[a] * f.inv_rho[b], grad)
@@ -226,6 +225,7 @@ impl<'a> Pairs<'a> {
         b: usize,
         r_ab: &Vec2,
         m: bool,
+        r: f64,
         grad: &Vec2,
     ) -> f64 {
         let (prm, f, mirror) = (self.prm, self.f, self.mirror);
@@ -246,7 +246,7 @@ impl<'a> Pairs<'a> {
         if self.acoustic && fluid_a && (kb == ka || (!fluid_b && (!TWO_PHASE || ka == Kind::Fluid)))
         {
             let (rho_a, rho_b) = (f.rho_diffused[a], f.rho_diffused[b]);
-            let k = riemann::along(r_ab, grad);
+            let k = riemann::along(r_ab, r, grad);
             let rho_h = d.rho0_g_c2.dot(r_ab);
             dr += riemann::density(rho_a, rho_b, rho_h, m_b, d.c0_rho0, k);
         }
@@ -283,7 +283,7 @@ impl<'a> Pairs<'a> {
     /// continuity m_b v_ab . grad W_ab is m_b times a term even in a <-> b, and
     /// the diffusion terms share one division (`diffusion::molteni_pair`).
     #[inline(always)]
-    fn density_both(&self, a: usize, b: usize, r_ab: &Vec2, grad: &Vec2) -> (f64, f64) {
+    fn density_both(&self, a: usize, b: usize, r_ab: &Vec2, r: f64, grad: &Vec2) -> (f64, f64) {
         let (prm, f, d) = (self.prm, self.f, &self.water);
         let (m_a, m_b) = (f.mass[a], f.mass[b]);
         let c = continuity::continuity(1.0, &(f.vel[a] - f.vel[b]), grad);
@@ -310,7 +310,7 @@ impl<'a> Pairs<'a> {
         };
         let (mut da, mut db) = (m_b * c + da, m_a * c + db);
         if self.acoustic {
-            let k = riemann::along(r_ab, grad);
+            let k = riemann::along(r_ab, r, grad);
             let rho_h = d.rho0_g_c2.dot(r_ab);
             // b's share: r_ba = -r_ab and grad_b W = -grad, so k is the same.
             da += riemann::density(rho_a, rho_b, rho_h, m_b, d.c0_rho0, k);
@@ -395,7 +395,7 @@ impl<const TWO_PHASE: bool, const DENSITY: bool> Visit for FluidSums<'_, '_, TWO
         self.acc += da;
         self.xs += dxs;
         if DENSITY {
-            self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, &grad);
+            self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, r, &grad);
         }
     }
 }
@@ -416,8 +416,9 @@ impl<const TWO_PHASE: bool> Visit for DensitySum<'_, '_, TWO_PHASE> {
         if (b == a && !m) || (!self.fluid_a && !pairs.f.kind[b].is_fluid()) {
             return;
         }
-        let grad = r_ab * pairs.prm.kernel.f(r2.sqrt());
-        self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, &grad);
+        let r = r2.sqrt();
+        let grad = r_ab * pairs.prm.kernel.f(r);
+        self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, r, &grad);
     }
 }
 
@@ -593,8 +594,8 @@ struct Out<'o> {
     dr: &'o mut [f64],
 }
 
-impl<'o> Out<'o> {
-    fn split_at(self, k: usize) -> (Out<'o>, Out<'o>) {
+impl SplitAt for Out<'_> {
+    fn split_at(self, k: usize) -> (Self, Self) {
         fn cut<T>(s: &mut [T], k: usize) -> (&mut [T], &mut [T]) {
             s.split_at_mut(if s.is_empty() { 0 } else { k })
         }
@@ -613,23 +614,6 @@ impl<'o> Out<'o> {
                 dr: dr1,
             },
         )
-    }
-}
-
-/// The blocks `bounds[0]..bounds[1]`, ... in parallel, each with its part of
-/// `out`, by halving (no allocation).
-fn for_blocks(bounds: &[u32], out: Out, f: &(impl Fn(std::ops::Range<usize>, Out) + Sync)) {
-    match bounds.len() {
-        0 | 1 => {}
-        2 => f(bounds[0] as usize..bounds[1] as usize, out),
-        len => {
-            let mid = len / 2;
-            let (lo, hi) = out.split_at((bounds[mid] - bounds[0]) as usize);
-            rayon::join(
-                || for_blocks(&bounds[..=mid], lo, f),
-                || for_blocks(&bounds[mid..], hi, f),
-            );
-        }
     }
 }
 
@@ -778,7 +762,7 @@ impl<const MOMENTUM: bool, const DENSITY: bool> HalfSums<'_, '_, MOMENTUM, DENSI
             self.sum_xs += dxs;
         }
         if DENSITY {
-            self.sum_dr += pairs.density::<false>(&pairs.water, a, b, r_ab, m, grad);
+            self.sum_dr += pairs.density::<false>(&pairs.water, a, b, r_ab, m, r, grad);
         }
     }
 
@@ -795,7 +779,7 @@ impl<const MOMENTUM: bool, const DENSITY: bool> HalfSums<'_, '_, MOMENTUM, DENSI
             self.xs[j] += dxs;
         }
         if DENSITY {
-            self.dr[j] += pairs.density::<false>(&pairs.water, b, a, &r_ba, false, &grad_ba);
+            self.dr[j] += pairs.density::<false>(&pairs.water, b, a, &r_ba, false, r, &grad_ba);
         }
     }
 }
@@ -858,7 +842,7 @@ impl<const MOMENTUM: bool, const DENSITY: bool> VisitHalf for HalfSums<'_, '_, M
                     }
                 }
                 if DENSITY {
-                    let (da, db) = pairs.density_both(a, b, &r_ab, &grad);
+                    let (da, db) = pairs.density_both(a, b, &r_ab, r, &grad);
                     self.sum_dr += da;
                     self.dr[b - self.first] += db;
                 }
@@ -868,7 +852,8 @@ impl<const MOMENTUM: bool, const DENSITY: bool> VisitHalf for HalfSums<'_, '_, M
                 self.own(b, &r_ab, false, r, &grad);
                 if DENSITY && dbc {
                     let j = b - self.first;
-                    self.dr[j] += pairs.density::<false>(&pairs.water, b, a, &-r_ab, false, &-grad);
+                    self.dr[j] +=
+                        pairs.density::<false>(&pairs.water, b, a, &-r_ab, false, r, &-grad);
                 }
             }
             (false, true) => {
@@ -1045,7 +1030,8 @@ impl<const MOMENTUM: bool, const DENSITY: bool> HalfSums<'_, '_, MOMENTUM, DENSI
                 outside &= outside - 1;
                 let r_ab = Vec2::new(rxs[l], rys[l]);
                 let grad = Vec2::new(gx.to_array()[l], gy.to_array()[l]);
-                let (da, db) = self.pairs.density_both(a, start + l, &r_ab, &grad);
+                let r = r2s[l].sqrt();
+                let (da, db) = self.pairs.density_both(a, start + l, &r_ab, r, &grad);
                 self.sum_dr += da;
                 self.dr[j + l] += db;
             }
@@ -1170,8 +1156,7 @@ pub fn body_force(prm: &Params, cells: &CellList, f: &Fields, centre: Vec2) -> (
                 let sum = if prm.riemann {
                     let v_fw = seen(&f.vel[b], m, mirror) - f.vel[w];
                     let du = riemann::wall_approach(&v_fw, &f.wall_normal[w], &r_fw, r2.sqrt());
-                    let eos = prm.eos_of(kf);
-                    riemann::pressure_sum(f.p[b], p_w, du, eos.rho0 * eos.c0, eos.c0)
+                    riemann::pressure_sum(f.p[b], p_w, du, prm.eos_of(kf))
                 } else {
                     f.p[b] + p_w
                 };

@@ -65,8 +65,11 @@ impl Sums {
     }
 
     fn merge(&mut self, o: &Sums) {
-        self.add(o.grad_v, 0.0, o.l, 1.0);
+        self.grad_v += o.grad_v;
         self.grad_c += o.grad_c;
+        for (x, y) in self.l.iter_mut().zip(o.l) {
+            *x += y;
+        }
     }
 
     /// The smaller eigenvalue of L.
@@ -111,7 +114,17 @@ struct Pair<'a> {
     kind: &'a [Kind],
 }
 
-impl Pair<'_> {
+impl<'a> Pair<'a> {
+    fn new(prm: &Params, rho: &'a [f64], mass: &'a [f64], kind: &'a [Kind]) -> Self {
+        Pair {
+            kernel: prm.kernel,
+            inv_w_dx: 1.0 / prm.kernel.w(prm.dx),
+            rho,
+            mass,
+            kind,
+        }
+    }
+
     /// a's share of the pair with b, and (the same terms with V_a for V_b and
     /// the gradient reversed) b's.
     #[inline(always)]
@@ -150,13 +163,7 @@ pub fn sums(
     a: usize,
 ) -> Sums {
     let s2 = prm.kernel.support().powi(2);
-    let pair = Pair {
-        kernel: prm.kernel,
-        inv_w_dx: 1.0 / prm.kernel.w(prm.dx),
-        rho,
-        mass,
-        kind,
-    };
+    let pair = Pair::new(prm, rho, mass, kind);
     let ka = kind[a];
     let mut s = Sums::default();
     cells.for_each_neighbour(pos, &pos[a], s2, prm.mirror.as_ref(), |b, r_ab, r2, m| {
@@ -215,34 +222,9 @@ pub fn all_sums(
             }
         }
     }
-    /// The blocks in parallel, each with its own part of `out`, by halving.
-    fn blocks(
-        bounds: &[u32],
-        out: &mut [Sums],
-        f: &(impl Fn(std::ops::Range<usize>, &mut [Sums]) + Sync),
-    ) {
-        match bounds.len() {
-            0 | 1 => {}
-            2 => f(bounds[0] as usize..bounds[1] as usize, out),
-            len => {
-                let mid = len / 2;
-                let (lo, hi) = out.split_at_mut((bounds[mid] - bounds[0]) as usize);
-                rayon::join(
-                    || blocks(&bounds[..=mid], lo, f),
-                    || blocks(&bounds[mid..], hi, f),
-                );
-            }
-        }
-    }
-    let pair = Pair {
-        kernel: prm.kernel,
-        inv_w_dx: 1.0 / prm.kernel.w(prm.dx),
-        rho,
-        mass,
-        kind,
-    };
+    let pair = Pair::new(prm, rho, mass, kind);
     let (s2, mirror) = (prm.kernel.support().powi(2), prm.mirror.as_ref());
-    blocks(&cells.blocks, out, &|block, out| {
+    crate::cells::for_blocks(&cells.blocks, out, &|block, out: &mut [Sums]| {
         out.fill(Sums::default());
         let first = block.start;
         for a in block.clone() {

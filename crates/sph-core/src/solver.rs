@@ -217,13 +217,13 @@ impl Simulation {
                             *p = wall[i].p;
                             *rho = wall[i].rho;
                             *gv = wall[i].ghost;
-                        }
-                        if prm.riemann {
-                            *nw = match (pt.kind[i], body) {
-                                (Kind::Wall, _) => walls::tank_normal(&pt.pos[i], prm.tank),
-                                (Kind::Body, Some(b)) => b.normal_at(&pt.pos[i]),
-                                _ => Vec2::zeros(),
-                            };
+                            // Only the Riemann terms read a wall's normal.
+                            if prm.riemann {
+                                *nw = match body {
+                                    Some(b) if pt.kind[i] == Kind::Body => b.normal_at(&pt.pos[i]),
+                                    _ => walls::tank_normal(&pt.pos[i], prm.tank),
+                                };
+                            }
                         }
                     });
             }

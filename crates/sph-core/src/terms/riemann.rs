@@ -30,16 +30,18 @@
 //! front (8.6 % behind the reference at dx = 0.04 m against 1.7 %) and adds
 //! 7 to 10 % to the wedge's load (docs/pressure.md).
 
+use crate::eos::Tait;
 use crate::particles::Vec2;
 
 /// The limiter's slope eta (Zhang, Hu & Adams 2017).
 pub const ETA: f64 = 3.0;
 
-/// 2 p*, the pair pressure sum that replaces p_a + p_b; `du` = u_L - u_R.
+/// 2 p*, the pair pressure sum that replaces p_a + p_b; `du` = u_L - u_R,
+/// and `eos` the pair's phase (Z = rho0 c0).
 #[inline]
-pub fn pressure_sum(p_a: f64, p_b: f64, du: f64, z: f64, c0: f64) -> f64 {
-    let beta = (ETA * du.max(0.0) / c0).min(1.0);
-    p_a + p_b + z * beta * du
+pub fn pressure_sum(p_a: f64, p_b: f64, du: f64, eos: &Tait) -> f64 {
+    let beta = (ETA * du.max(0.0) / eos.c0).min(1.0);
+    p_a + p_b + eos.rho0 * eos.c0 * beta * du
 }
 
 /// u_L - u_R of a pair: `v_ab` is v_a minus the velocity b shows, and `mirror`
@@ -64,10 +66,11 @@ pub fn wall_approach(v_aw: &Vec2, n: &Vec2, r_ab: &Vec2, r: f64) -> f64 {
     }
 }
 
-/// e_ab . grad_a W_ab (zero for a particle and its image on a symmetry plane).
+/// e_ab . grad_a W_ab from the pair's distance r, which the neighbour loop
+/// has (zero for a particle and its image on a symmetry plane).
 #[inline]
-pub fn along(r_ab: &Vec2, grad: &Vec2) -> f64 {
-    r_ab.dot(grad) / r_ab.norm().max(f64::MIN_POSITIVE)
+pub fn along(r_ab: &Vec2, r: f64, grad: &Vec2) -> f64 {
+    r_ab.dot(grad) / r.max(f64::MIN_POSITIVE)
 }
 
 /// The continuity's Riemann part for a from b:
@@ -85,27 +88,29 @@ mod tests {
     #[test]
     fn pairs_that_separate_see_the_mean_pressure() {
         // Separating (du < 0) or at rest: no dissipation, p* = (p_a + p_b) / 2.
-        assert_eq!(pressure_sum(3.0, 5.0, -0.7, 1.5e5, 150.0), 8.0);
-        assert_eq!(pressure_sum(3.0, 5.0, 0.0, 1.5e5, 150.0), 8.0);
+        let eos = Tait::new(1000.0, 150.0, 7.0);
+        assert_eq!(pressure_sum(3.0, 5.0, -0.7, &eos), 8.0);
+        assert_eq!(pressure_sum(3.0, 5.0, 0.0, &eos), 8.0);
     }
 
     #[test]
     fn the_limiter_is_quadratic_then_acoustic() {
-        let (z, c0) = (1000.0 * 150.0, 150.0);
+        let eos = Tait::new(1000.0, 150.0, 7.0);
+        let z = 1000.0 * 150.0;
         // Slow approach: Z (3 du / c0) du = 3 rho0 du^2.
         let du = 0.5;
-        let extra = pressure_sum(0.0, 0.0, du, z, c0);
+        let extra = pressure_sum(0.0, 0.0, du, &eos);
         assert!((extra - 3.0 * 1000.0 * du * du).abs() < 1e-9 * extra);
         // From du = c0 / 3 on, the full acoustic jump Z du.
         let du = 60.0;
-        assert!((pressure_sum(0.0, 0.0, du, z, c0) - z * du).abs() < 1e-6);
+        assert!((pressure_sum(0.0, 0.0, du, &eos) - z * du).abs() < 1e-6);
     }
 
     #[test]
     fn a_particle_on_a_symmetry_plane_and_its_image_make_no_pair() {
         let z = Vec2::zeros();
         assert_eq!(approach(&Vec2::new(1.0, 2.0), &z, 0.0, 1.0), 0.0);
-        assert_eq!(along(&z, &z), 0.0);
+        assert_eq!(along(&z, 0.0, &z), 0.0);
     }
 
     #[test]
