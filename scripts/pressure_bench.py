@@ -20,6 +20,8 @@ With --drop it also runs cases/wedge_drop.toml at the first dx and prints the
 raw fy's std over 20-25 ms, its largest value and when, and the velocity
 against the 2D reference (the README's table) to 25 ms.
 Each line names the command that reproduces the run. Writes OUT/pressure_bench.csv.
+Needs the `sph` Python module for the drop test's reference data
+(`pip install ./crates/sph-py`, which scripts/test.sh does).
 The probes read by the Shepard rule (0.5 dx into the water, no constants
 chosen per case) unless a variant sets body.probe_method.
 """
@@ -31,6 +33,8 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+
+import sph
 
 VARIANTS = {
     # today's default of the shipped wedge: Molteni diffusion, alpha 0.02
@@ -68,21 +72,10 @@ def run(case, out, ov):
     return " ".join(cmd)
 
 
-# Zhao, Faltinsen & Aarsnes (1996), as sph_core::reference::zhao1996: the
-# measured force on the 0.2 m section (N) and the times of the velocity table.
-SECTION_FORCE = [(0.0, 0.0), (0.0025, 1400.0), (0.005, 2800.0), (0.0075, 3900.0), (0.010, 4500.0),
-                 (0.0125, 4900.0), (0.0145, 5150.0), (0.0155, 5100.0), (0.0175, 3700.0), (0.020, 2600.0),
-                 (0.0225, 2300.0), (0.025, 1900.0)]
-VELOCITY_T = [0.0025 * k for k in range(1, 11)]
-
-
-def v_2d(t):
-    """A 2D body of 241 kg/m under the measured force per metre and gravity."""
-    tf, ff = np.array(SECTION_FORCE).T
-    fine = np.linspace(0.0, 0.025, 5001)
-    f = np.interp(fine, tf, ff / 0.2)
-    impulse = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(fine))])
-    return 6.15 + 9.81 * t - np.interp(t, fine, impulse) / 241.0
+# Zhao, Faltinsen & Aarsnes (1996), from sph_core::reference::zhao1996: the
+# measured velocity's times, the 2D reference velocity there, and the measured
+# force per metre.
+ZHAO = sph.zhao1996_drop()
 
 
 def end_time(case, ov):
@@ -182,8 +175,7 @@ def draw(rows):
             out = Path(r["command"].split("--out ")[1].split()[0])
             b = csv_rows(out / "body.csv")
             ax.plot(b[:, 0] * 1e3, b[:, 6] / 1e3, lw=0.8, label=f"{r['variant']} (raw pair force)")
-        tf, ff = np.array(SECTION_FORCE).T
-        ax.plot(tf * 1e3, ff / 0.2 / 1e3, "ko-", ms=3, label="measured (Zhao et al. 1996)")
+        ax.plot(ZHAO["t_f"] * 1e3, ZHAO["f"] / 1e3, "ko-", ms=3, label="measured (Zhao et al. 1996)")
         ax.set_xlabel("t (ms)")
         ax.set_ylabel("vertical force (kN/m)")
         ax.set_title(f"drop test, dx = {drops[0]['dx_mm']:g} mm")
@@ -231,8 +223,8 @@ def main():
             t, vy, fy = b[:, 0], b[:, 4], b[:, 6]
             w = (t >= 0.020) & (t <= 0.025)
             i = np.argmax(fy)
-            tv = np.array(VELOCITY_T)
-            dv = np.abs(np.interp(tv, t, -vy) - v_2d(tv)).max()
+            tv = ZHAO["t_v"][1:]
+            dv = np.abs(np.interp(tv, t, -vy) - ZHAO["v_2d"][1:]).max()
             row = dict(variant=name, dx_mm=dx * 1e3, drop_fy_std=fy[w].std(), drop_fy_max=fy[i],
                        drop_fy_max_t=t[i], drop_dv_2d=dv, command=cmd)
             rows.append(row)
