@@ -1,4 +1,4 @@
-"""Wedge entry (cases/wedge.toml): run it and draw the README's figures.
+"""Wedge entry (cases/wedge.toml): run it and draw its figures (docs/validation.md).
 
     python examples/wedge.py [out_dir]
 """

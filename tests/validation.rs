@@ -1,5 +1,5 @@
 //! Physics validation at CI resolution: the hydrostatic tank and the dam break.
-//! Finer runs are documented in the README (Validation).
+//! Finer runs are documented in docs/validation.md.
 
 // Frames are structures of arrays: loops index several arrays by particle.
 #![allow(clippy::needless_range_loop)]
