@@ -8,7 +8,9 @@ each dx and prints, for each run, the figures of the issue's target table:
 - scatter: instantaneous probe Cp about its mean, std/mean over t in
   [0.3 T, T], in z/(V t) in [0.4, 0.5] (the peak) and in [-0.9, -0.4];
 - the time-averaged peak Cp (bins of 0.1 in z/(V t) over [0.3 T, T]) and its
-  position, against the similarity solution (6.93 at 30 deg, at 0.4243);
+  position, against the similarity solution (6.93 at 30 deg, at 0.4243); the
+  position also finer than the bins, as the vertex of a parabola through the
+  profile in bins of 0.025 within 0.075 of its highest bin;
 - the first water layer's pressure excess over the layers 1 to 3 dx behind
   it (frames every T/40 over [0.5 T, T], x/c in [0.3, 0.7]);
 - the probe force against the pair force (F = k t fitted from the time the
@@ -18,7 +20,7 @@ each dx and prints, for each run, the figures of the issue's target table:
   same dx (one run each: the machines are noisy, so read it as +-10 %).
 With --drop it also runs cases/wedge_drop.toml at the first dx and prints the
 raw fy's std over 20-25 ms, its largest value and when, and the velocity
-against the 2D reference (the README's table) to 25 ms.
+against the 2D reference (docs/validation.md, free bodies) to 25 ms.
 Each line names the command that reproduces the run. Writes OUT/pressure_bench.csv.
 Needs the `sph` Python module for the drop test's reference data
 (`pip install ./crates/sph-py`, which scripts/test.sh does).
@@ -34,8 +36,6 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-import sph
-
 # Each variant spells out every key it depends on, so that it means the same
 # whatever the shipped cases' defaults are (they are "riemann_shifting").
 CLASSIC = {"physics.riemann": "false", "physics.shifting": "none", "physics.alpha": 0.02}
@@ -50,6 +50,9 @@ VARIANTS = {
     "riemann": {**RIEMANN, "physics.shifting": "none"},
     "shifting": {**CLASSIC, "physics.shifting": "fickian"},
     "riemann_shifting": {**RIEMANN, "physics.shifting": "fickian"},
+    # the shifted particles' density corrected by a Taylor step (Lind et al. 2012)
+    "shifting_taylor": {**CLASSIC, "physics.shifting": "fickian", "physics.shifting_correction": "taylor"},
+    "riemann_shifting_taylor": {**RIEMANN, "physics.shifting": "fickian", "physics.shifting_correction": "taylor"},
 }
 CLASSIC_DIFFUSION = {"cases/wedge.toml": "molteni", "cases/wedge_drop.toml": "fourtakas"}
 SIM_PEAK = {30.0: (6.93, 0.4243)}
@@ -89,7 +92,10 @@ def run(case, out, ov):
 # Zhao, Faltinsen & Aarsnes (1996), from sph_core::reference::zhao1996: the
 # measured velocity's times, the 2D reference velocity there, and the measured
 # force per metre.
-ZHAO = sph.zhao1996_drop()
+def zhao():
+    import sph  # only the drop test needs the module
+
+    return sph.zhao1996_drop()
 
 
 def end_time(case, ov):
@@ -143,6 +149,17 @@ def wedge_metrics(out, dx, V, beta):
     edges = np.arange(-1.0, 0.7 + 1e-9, 0.1)
     prof = [(0.5 * (a + b), cp[sel & (z >= a) & (z < b)].mean()) for a, b in zip(edges[:-1], edges[1:])]
     zp, cpp = max(prof, key=lambda p: p[1])
+    # The peak's position finer than the bins: the vertex of a parabola
+    # through the profile in bins of 0.025 within 0.075 of its highest bin.
+    fine = np.arange(-1.0, 0.7 + 1e-9, 0.025)
+    fz = 0.5 * (fine[:-1] + fine[1:])
+    fcp = np.array([cp[sel & (z >= a) & (z < b)].mean() if (sel & (z >= a) & (z < b)).any() else np.nan
+                    for a, b in zip(fine[:-1], fine[1:])])
+    j = int(np.nanargmax(fcp))
+    near = slice(max(j - 3, 0), j + 4)
+    ok = np.isfinite(fcp[near])
+    c2, c1, _ = np.polyfit(fz[near][ok], fcp[near][ok], 2)
+    zfit = -c1 / (2 * c2) if c2 < 0 else fz[j]
     b = csv_rows(out / "body.csv")
     t, fy, fyp = b[:, 0], b[:, 6], b[:, 8]
     w = t >= 0.3 * T
@@ -153,7 +170,7 @@ def wedge_metrics(out, dx, V, beta):
     kp20 = (fyp[w20] * t[w20]).sum() / (t[w20] ** 2).sum()
     k20 = (fy[w20] * t[w20]).sum() / (t[w20] ** 2).sum()
     s = json.loads((out / "summary.json").read_text())
-    return dict(scatter_peak=scatter(0.4, 0.5), scatter_low=scatter(-0.9, -0.4), peak_cp=cpp, peak_z=zp,
+    return dict(scatter_peak=scatter(0.4, 0.5), scatter_low=scatter(-0.9, -0.4), peak_cp=cpp, peak_z=zp, peak_z_fit=zfit,
                 force_pair=k / (1000 * V ** 3), gap=kp20 / k20 - 1.0, spread=spread,
                 ns_per_pstep=1e9 / float(s["particle_steps_per_second"]),
                 steps=s.get("steps"), particles=s.get("particles"), wall_s=float(s["wall_seconds"])), T
@@ -189,6 +206,7 @@ def draw(rows):
             out = Path(r["command"].split("--out ")[1].split()[0])
             b = csv_rows(out / "body.csv")
             ax.plot(b[:, 0] * 1e3, b[:, 6] / 1e3, lw=0.8, label=f"{r['variant']} (raw pair force)")
+        ZHAO = zhao()
         ax.plot(ZHAO["t_f"] * 1e3, ZHAO["f"] / 1e3, "ko-", ms=3, label="measured (Zhao et al. 1996)")
         ax.set_xlabel("t (ms)")
         ax.set_ylabel("vertical force (kN/m)")
@@ -222,11 +240,12 @@ def main():
             rows.append(row)
             print(f"{name:22s} dx {dx * 1e3:4.2f} mm: scatter peak {100 * m['scatter_peak']:5.1f} %, "
                   f"low {100 * m['scatter_low']:4.1f} %; peak Cp {m['peak_cp']:.2f} at {m['peak_z']:.2f} "
-                  f"({row['peak_error_pct']:+.1f} %); first layer {100 * m['first_layer']:+.1f} %; "
+                  f"({row['peak_error_pct']:+.1f} %), fitted position {m['peak_z_fit']:.3f}; first layer {100 * m['first_layer']:+.1f} %; "
                   f"probe/pair {100 * m['gap']:+.1f} %; F/(rho V^3 t) {m['force_pair']:.2f}; "
                   f"spread {100 * m['spread']:.1f} %; cost {m['cost']:.2f} ({m['wall_s']:.0f} s)", flush=True)
             print(f"    {cmd}", flush=True)
     if args.drop:
+        ZHAO = zhao()
         dx = float(args.dx.split(",")[0])
         for name in args.variants.split(","):
             ov = {"resolution.dx": dx, "body.probe_method": "shepard"}

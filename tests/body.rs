@@ -207,11 +207,12 @@ fn a_floating_wedge_released_off_equilibrium_oscillates_and_decays() {
 /// - Velocity against the 2D body under the measured section force per metre
 ///   (`zhao1996::velocity_2d_from_measured_force`): within 0.05 m/s up to
 ///   7.5 ms and 0.1 m/s up to 25 ms (measured with the case's Riemann terms
-///   and shifting: 0.039 and 0.084).
+///   and shifting with its Taylor correction: 0.039 and 0.083; 0.039 and
+///   0.084 without the correction).
 /// - Velocity against the measured one: within 0.3 m/s up to 25 ms. The 2D
 ///   model slows more than the 1 m rig, whose ends feel less force than its
 ///   middle, where the force was measured: V_2D is already 0.065 m/s below
-///   the measured velocity at 7.5 ms, where the case reads 0.104 (the
+///   the measured velocity at 7.5 ms, where the case reads 0.105 (the
 ///   velocities were read off the paper's figure to +-0.05 m/s). With the
 ///   classic terms it read 0.097 there, and this test asked 0.1 of it.
 /// - Peak force per metre (1 ms running mean) within 15 % of the measured
@@ -317,9 +318,11 @@ fn drop_test_velocity_and_force_match_the_measurements() {
 /// knuckles (18 to 30 ms) the classic terms' raw pair force spikes (spray on
 /// the lid, water in tension beside the sides: std 25.2 kN/m over 20-25 ms,
 /// the largest raw force 50.1 kN/m at 22 ms, twice the measured peak). With
-/// the Riemann pair terms and shifting the raw force is as smooth as a running
-/// mean (1.1 to 1.3 kN/m: the release CLI and the test build round apart) and
-/// its largest value, 27.0 to 28.2 kN/m at 9.6 ms, is the entry's (measured
+/// the Riemann pair terms and shifting (with its Taylor correction, as the
+/// case runs them) the raw force is as smooth as a running mean (1.0 kN/m;
+/// 1.1 to 1.3 without the correction: the release CLI and the test build
+/// round apart) and its largest value, 27.9 kN/m at 9.5 ms (27.0 to 28.2
+/// without), is the entry's (measured
 /// 25.75 kN/m at 14.5 ms, Zhao's nonlinear 2D 33.2). The test
 /// asks under 3 kN/m, a largest force within 25 % of the measured peak before
 /// 17 ms, and the velocity within 0.2 m/s of the 2D reference to 25 ms; and,
@@ -347,6 +350,7 @@ fn riemann_terms_and_shifting_take_the_drop_tests_spikes_away() {
             "physics.alpha=0.02",
             "physics.density_diffusion=fourtakas",
             "physics.shifting=none",
+            "physics.shifting_correction=none",
         ],
     );
     let classic = std_late(&t, &fy);
@@ -357,6 +361,7 @@ fn riemann_terms_and_shifting_take_the_drop_tests_spikes_away() {
             "physics.alpha=0",
             "physics.density_diffusion=none",
             "physics.shifting=fickian",
+            "physics.shifting_correction=taylor",
         ],
     );
     let clean = std_late(&t, &fy);

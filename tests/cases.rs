@@ -203,6 +203,11 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
         &wedge,
         [
             (
+                "a Taylor correction of a shifting that is off",
+                "physics.shifting_correction=taylor",
+                "physics.shifting_correction",
+            ),
+            (
                 "deadrise of 0 deg",
                 "body.deadrise_deg=0",
                 "body.deadrise_deg",
@@ -493,13 +498,14 @@ fn the_half_pair_loop_matches_the_gather() {
         ),
         (
             // Symplectic: shifting's sums ride along in the density pass.
-            "dam break, riemann, shifting",
+            "dam break, riemann, shifting with its Taylor correction",
             "dam_break.toml",
             vec![
                 dam[0],
                 "physics.riemann=true",
                 "physics.alpha=0",
                 "physics.shifting=fickian",
+                "physics.shifting_correction=taylor",
             ],
             300,
         ),

@@ -214,8 +214,13 @@ fn a_resumed_run_with_riemann_terms_and_shifting_is_bit_identical() {
     let case = short("wedge_drop.toml", &FREE_DROP, &extra);
     stop_and_resume("restart_drop_riemann", &case, 41);
     // Verlet shifts on a cell list it builds at the step's end, so that a
-    // resumed run (which has none of the last step) does the same.
-    let verlet = [&extra[..], &["time.scheme=verlet"]].concat();
+    // resumed run (which has none of the last step) does the same; the
+    // Taylor correction moves both its densities (n and n-1).
+    let verlet = [
+        &extra[..],
+        &["time.scheme=verlet", "physics.shifting_correction=taylor"],
+    ]
+    .concat();
     let case = short("wedge.toml", &WEDGE, &verlet);
     stop_and_resume("restart_wedge_riemann_verlet", &case, 53);
 }

@@ -212,7 +212,10 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
         if prm.shifting == sph_core::config::Shifting::None {
             String::new()
         } else {
-            format!(" (A = {})", prm.shifting_coef)
+            format!(
+                " (A = {}, density correction {:?})",
+                prm.shifting_coef, prm.shifting_correction
+            )
         }
     );
     match prm.scheme {

@@ -23,7 +23,7 @@
 //! the interface they would smear the thousandfold density jump).
 
 use crate::cells::{for_blocks, visit_both_each, CellList, Mirror, SplitAt, Visit, VisitHalf};
-use crate::config::{DensityDiffusion, PairLoop, WallModel};
+use crate::config::{DensityDiffusion, PairLoop, ShiftingCorrection, WallModel};
 use crate::eos::Tait;
 use crate::kernel::WendlandF;
 use crate::params::Params;
@@ -442,7 +442,7 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
             dr: &mut [],
             sh: &mut [],
         };
-        half_pass::<true, false, false>(&Pairs::new::<false>(prm, f, &[]), cells, out)
+        half_pass::<true, false, NO_SHIFT>(&Pairs::new::<false>(prm, f, &[]), cells, out)
     }
 }
 
@@ -495,6 +495,12 @@ pub fn takes_shifting_sums(prm: &Params) -> bool {
     prm.air.is_none() && prm.pair_loop != PairLoop::Gather
 }
 
+/// What a single-phase pass takes along for particle shifting: nothing, its
+/// sums, or its sums with the density gradient of the Taylor correction.
+const NO_SHIFT: u8 = 0;
+const SHIFT_SUMS: u8 = 1;
+const SHIFT_TAYLOR: u8 = 2;
+
 /// The density pass: continuity and density diffusion, at (x^{n+1}, v^{n+1}).
 /// DBC walls also evolve a density, from their fluid neighbours.
 /// `grad_rho` holds the renormalised density gradients for the Antuono form
@@ -530,9 +536,11 @@ pub fn density_rate(
             sh: shift,
         };
         if out.sh.is_empty() {
-            half_pass::<false, true, false>(&pairs, cells, out)
+            half_pass::<false, true, NO_SHIFT>(&pairs, cells, out)
+        } else if prm.shifting_correction == ShiftingCorrection::Taylor {
+            half_pass::<false, true, SHIFT_TAYLOR>(&pairs, cells, out)
         } else {
-            half_pass::<false, true, true>(&pairs, cells, out)
+            half_pass::<false, true, SHIFT_SUMS>(&pairs, cells, out)
         }
     }
 }
@@ -572,7 +580,7 @@ pub fn forces_and_density(
             dr: drho,
             sh: &mut [],
         };
-        half_pass::<true, true, false>(&Pairs::new::<false>(prm, f, grad_rho), cells, out)
+        half_pass::<true, true, NO_SHIFT>(&Pairs::new::<false>(prm, f, grad_rho), cells, out)
     }
 }
 
@@ -645,8 +653,9 @@ impl SplitAt for Out<'_> {
 
 /// A single-phase pass over the blocks: with MOMENTUM the acceleration and
 /// XSPH velocity of the fluid, with DENSITY the density rate (fluid, and DBC
-/// walls), with SHIFT particle shifting's sums of the water.
-fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: bool>(
+/// walls), with SHIFT ([`SHIFT_SUMS`], [`SHIFT_TAYLOR`]) particle shifting's
+/// sums of the water.
+fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>(
     pairs: &Pairs,
     cells: &CellList,
     out: Out,
@@ -706,7 +715,7 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: bool>(
             if DENSITY {
                 dr[i] += sd;
             }
-            if SHIFT {
+            if SHIFT != NO_SHIFT {
                 sh[i].merge(&ss);
             }
         }
@@ -771,7 +780,7 @@ pub fn bare_half_sum(prm: &Params, cells: &CellList, pos: &[Vec2], out: &mut [f6
 
 /// The sums of particle a in a half-stencil pass, and its block's outputs for
 /// the shares of its later neighbours in the block.
-struct HalfSums<'p, 'a, const MOMENTUM: bool, const DENSITY: bool, const SHIFT: bool> {
+struct HalfSums<'p, 'a, const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> {
     pairs: &'p Pairs<'a>,
     a: usize,
     fluid_a: bool,
@@ -792,7 +801,7 @@ struct HalfSums<'p, 'a, const MOMENTUM: bool, const DENSITY: bool, const SHIFT: 
     lanes_dr: f64x4,
 }
 
-impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: bool>
+impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
     HalfSums<'_, '_, MOMENTUM, DENSITY, SHIFT>
 {
     /// a's share of the pair with b (a fluid; or a DBC wall with DENSITY).
@@ -844,18 +853,20 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: bool>
         theirs: bool,
     ) {
         let f = self.pairs.f;
-        let t = self.bracket.terms(r_ab, r, fr, grad);
+        let a = self.a;
+        let g = SHIFT == SHIFT_TAYLOR;
+        let d_rho = if g { f.rho[b] - f.rho[a] } else { 0.0 };
+        let t = self.bracket.terms(r_ab, r, fr, grad, d_rho);
         if own {
-            self.sum_sh.add_own(&t, f.mass[b] * f.inv_rho[b]);
+            self.sum_sh.add_own(&t, f.mass[b] * f.inv_rho[b], g);
         }
         if theirs {
-            let a = self.a;
-            self.sh[b - self.first].add_theirs(&t, f.mass[a] * f.inv_rho[a]);
+            self.sh[b - self.first].add_theirs(&t, f.mass[a] * f.inv_rho[a], g);
         }
     }
 }
 
-impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: bool> Visit
+impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> Visit
     for HalfSums<'_, '_, MOMENTUM, DENSITY, SHIFT>
 {
     /// A neighbour of another block, or an image: a's share only.
@@ -869,13 +880,13 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: bool> Visit
         let fr = self.pairs.prm.kernel.f(r);
         let grad = r_ab * fr;
         self.own(b, &r_ab, m, r, &grad);
-        if SHIFT && self.fluid_a {
+        if SHIFT != NO_SHIFT && self.fluid_a {
             self.shift(b, &r_ab, r, fr, &grad, true, false);
         }
     }
 }
 
-impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: bool> VisitHalf
+impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> VisitHalf
     for HalfSums<'_, '_, MOMENTUM, DENSITY, SHIFT>
 {
     const RUNS: bool = MOMENTUM && DENSITY;
@@ -909,7 +920,7 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: bool> VisitHalf
         // (A wall-wall pair has neither share: `shift` then writes nothing,
         // and the compiler drops its terms; a test here measured 0.5 % more
         // instructions.)
-        if SHIFT {
+        if SHIFT != NO_SHIFT {
             self.shift(b, &r_ab, r, fr, &grad, self.fluid_a, fluid_b);
         }
         match (self.fluid_a, fluid_b) {
@@ -963,8 +974,8 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: bool> VisitHalf
 // a pair whose Fourtakas difference lies outside its series' range through
 // `density_both`. a's sums are kept per lane and added up at the end, so
 // their order (and bits) differ from the one-by-one loop, and between SSE2
-// and AVX builds, but not between thread counts. Measured (README,
-// Benchmarks): 0.93 of the Verlet step on one thread and 0.95 on two; in
+// and AVX builds, but not between thread counts. Measured (docs/performance.md,
+// Lanes): 0.93 of the Verlet step on one thread and 0.95 on two; in
 // the default scheme's two single passes the lanes were no faster
 // (the density pass has too little arithmetic per pair to pay for the lanes
 // out of the support), so those keep the one-by-one loop.
@@ -1025,7 +1036,7 @@ impl Lanes {
     }
 }
 
-impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: bool>
+impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
     HalfSums<'_, '_, MOMENTUM, DENSITY, SHIFT>
 {
     /// One group: the candidates `start..start + L` of fluid particle a, of

@@ -24,6 +24,7 @@ pub struct Params {
     /// Particle shifting (`shifting`), and its coefficient A.
     pub shifting: crate::config::Shifting,
     pub shifting_coef: f64,
+    pub shifting_correction: crate::config::ShiftingCorrection,
     /// eta^2 = 0.01 h^2, the regulariser of 1/r^2 (Monaghan 1992).
     pub eta2: f64,
     pub cfl: f64,
@@ -240,6 +241,7 @@ impl Params {
             riemann: p.riemann,
             shifting: p.shifting,
             shifting_coef: p.shifting_coef,
+            shifting_correction: p.shifting_correction,
             eta2: 0.01 * h * h,
             cfl: case.time.cfl,
             cfl_force: case.time.cfl_force,

@@ -20,8 +20,11 @@
 //! the rest is shifted in full. The sums run over the particle's own phase
 //! and the walls, so a wall completes the support and an air-water interface
 //! counts as a surface; the air is not shifted (Mokos et al. 2015). Each
-//! shift is limited to 0.1 dx, and positions alone move: the fields are not
-//! corrected by a Taylor step (as in DualSPHysics).
+//! shift is limited to 0.1 dx. By default positions alone move, as in
+//! DualSPHysics; `physics.shifting_correction = "taylor"` moves the density
+//! with them to first order, as Lind et al. correct their fields:
+//!     rho_a += grad rho_a . dr_a,   grad rho_a = L_a^-1 sum_b V_b (rho_b - rho_a) grad_a W_ab
+//! (the renormalised gradient, exact for a linear field), from the same pairs.
 //!
 //! Each particle's shift is gathered from its neighbours and written by
 //! itself, so the result does not depend on the thread count; it is a
@@ -43,23 +46,29 @@ const NEAR: f64 = 0.75;
 const MAX_SHIFT: f64 = 0.1;
 
 /// What the gather of one particle gives: grad C with the tensile bracket, the
-/// plain sum_b V_b grad W (for the normal), and L.
+/// plain sum_b V_b grad W (for the normal), L, and sum_b V_b (rho_b - rho_a)
+/// grad W (L^-1 of it is the density gradient, for the Taylor correction).
 #[derive(Default, Clone, Copy)]
 pub struct Sums {
     pub grad_c: Vec2,
     pub grad_v: Vec2,
     /// L as [xx, xy, yy] (it is symmetric).
     pub l: [f64; 3],
+    pub grad_rho: Vec2,
 }
 
 impl Sums {
     /// a's share of a pair, from its [`Terms`] and b's volume: with
-    /// g = V_b grad_a W_ab, grad_v += g, grad_c += t g, L -= g (x) r_ab.
+    /// g = V_b grad_a W_ab, grad_v += g, grad_c += t g, L -= g (x) r_ab, and
+    /// with `grad` (the Taylor correction; a constant where it is inlined) grad_rho += (rho_b - rho_a) g.
     #[inline(always)]
-    pub fn add_own(&mut self, t: &Terms, v_b: f64) {
+    pub fn add_own(&mut self, t: &Terms, v_b: f64, grad: bool) {
         let g = t.g * v_b;
         self.grad_v += g;
         self.grad_c += g * t.t;
+        if grad {
+            self.grad_rho += g * t.d;
+        }
         self.l[0] -= g.x * t.r.x;
         self.l[1] -= g.x * t.r.y;
         self.l[2] -= g.y * t.r.y;
@@ -68,10 +77,14 @@ impl Sums {
     /// b's share of the pair whose [`Terms`] are a's, from a's volume:
     /// grad_b W_ba = -grad_a W_ab, and L's term is even in r_ab.
     #[inline(always)]
-    pub fn add_theirs(&mut self, t: &Terms, v_a: f64) {
+    pub fn add_theirs(&mut self, t: &Terms, v_a: f64, grad: bool) {
         let g = t.g * v_a;
         self.grad_v -= g;
         self.grad_c -= g * t.t;
+        if grad {
+            // V_a (rho_a - rho_b) grad_b W_ba = (rho_b - rho_a) V_a grad_a W_ab.
+            self.grad_rho += g * t.d;
+        }
         self.l[0] -= g.x * t.r.x;
         self.l[1] -= g.x * t.r.y;
         self.l[2] -= g.y * t.r.y;
@@ -80,6 +93,7 @@ impl Sums {
     pub fn merge(&mut self, o: &Sums) {
         self.grad_v += o.grad_v;
         self.grad_c += o.grad_c;
+        self.grad_rho += o.grad_rho;
         for (x, y) in self.l.iter_mut().zip(o.l) {
             *x += y;
         }
@@ -92,16 +106,24 @@ impl Sums {
         m - d
     }
 
-    /// The outward normal -L^-1 sum V grad W, normalised (zero if undefined).
-    pub fn normal(&self) -> Vec2 {
+    /// L^-1 g, or None where L is singular.
+    fn solve(&self, g: &Vec2) -> Option<Vec2> {
         let [a, b, c] = self.l;
         let det = a * c - b * b;
+        (det.abs() > 1e-12).then(|| Vec2::new(c * g.x - b * g.y, -b * g.x + a * g.y) / det)
+    }
+
+    /// The renormalised density gradient L^-1 sum_b V_b (rho_b - rho_a) grad_a W_ab
+    /// (exact for a linear field; Randles & Libersky 1996), zero where L is
+    /// singular.
+    pub fn density_gradient(&self) -> Vec2 {
+        self.solve(&self.grad_rho).unwrap_or_else(Vec2::zeros)
+    }
+
+    /// The outward normal -L^-1 sum V grad W, normalised (zero if undefined).
+    pub fn normal(&self) -> Vec2 {
         let g = self.grad_v;
-        let n = if det.abs() > 1e-12 {
-            -Vec2::new(c * g.x - b * g.y, -b * g.x + a * g.y) / det
-        } else {
-            -g
-        };
+        let n = -self.solve(&g).unwrap_or(g);
         let norm = n.norm();
         if norm > 0.0 {
             n / norm
@@ -118,12 +140,13 @@ fn counts(ka: Kind, kb: Kind) -> bool {
 }
 
 /// One pair's terms, without the volumes: grad_a W_ab, the tensile bracket,
-/// and r_ab for L's term -grad_a W_ab (x) r_ab.
+/// r_ab for L's term -grad_a W_ab (x) r_ab, and rho_b - rho_a.
 #[derive(Clone, Copy)]
 pub struct Terms {
     g: Vec2,
     t: f64,
     r: Vec2,
+    d: f64,
 }
 
 /// The kernel and W(dx), from which a pair's [`Terms`] follow.
@@ -147,15 +170,16 @@ impl Bracket {
         self.kernel.w_given_f(r, f, self.inv_w_dx)
     }
 
-    /// The pair's terms at distance r, from F(r) and grad W = F r_ab (a pass
-    /// that has them adds only W(r) here).
+    /// The pair's terms at distance r, from F(r), grad W = F r_ab and
+    /// rho_b - rho_a (a pass that has them adds only W(r) here).
     #[inline(always)]
-    pub fn terms(&self, r_ab: &Vec2, r: f64, f: f64, grad: &Vec2) -> Terms {
+    pub fn terms(&self, r_ab: &Vec2, r: f64, f: f64, grad: &Vec2, d_rho: f64) -> Terms {
         let q = self.ratio(r, f);
         Terms {
             g: *grad,
             t: 1.0 + R * (q * q) * (q * q),
             r: *r_ab,
+            d: d_rho,
         }
     }
 }
@@ -181,15 +205,20 @@ impl<'a> Pair<'a> {
 
     /// a's share of the pair with b.
     #[inline(always)]
-    fn add(&self, s: &mut Sums, b: usize, r_ab: &Vec2, r2: f64) {
-        s.add_own(&self.terms(r_ab, r2), self.mass[b] / self.rho[b]);
+    fn add(&self, s: &mut Sums, a: usize, b: usize, r_ab: &Vec2, r2: f64) {
+        s.add_own(
+            &self.terms(a, b, r_ab, r2),
+            self.mass[b] / self.rho[b],
+            true,
+        );
     }
 
     #[inline(always)]
-    fn terms(&self, r_ab: &Vec2, r2: f64) -> Terms {
+    fn terms(&self, a: usize, b: usize, r_ab: &Vec2, r2: f64) -> Terms {
         let r = r2.sqrt();
         let f = self.bracket.kernel.f(r);
-        self.bracket.terms(r_ab, r, f, &(r_ab * f))
+        self.bracket
+            .terms(r_ab, r, f, &(r_ab * f), self.rho[b] - self.rho[a])
     }
 }
 
@@ -209,7 +238,7 @@ pub fn sums(
     let mut s = Sums::default();
     cells.for_each_neighbour(pos, &pos[a], s2, prm.mirror.as_ref(), |b, r_ab, r2, m| {
         if (b != a || m) && counts(ka, kind[b]) {
-            pair.add(&mut s, b, &r_ab, r2);
+            pair.add(&mut s, a, b, &r_ab, r2);
         }
     });
     s
@@ -240,7 +269,7 @@ pub fn all_sums(
         fn visit(&mut self, b: usize, r_ab: Vec2, r2: f64, m: bool) {
             let k = self.pair.kind;
             if (b != self.a || m) && counts(k[self.a], k[b]) {
-                self.pair.add(&mut self.sum, b, &r_ab, r2);
+                self.pair.add(&mut self.sum, self.a, b, &r_ab, r2);
             }
         }
     }
@@ -252,13 +281,13 @@ pub fn all_sums(
             if !(self.own || theirs) || !counts(k[a], k[b]) {
                 return;
             }
-            let t = self.pair.terms(&r_ab, r2);
+            let t = self.pair.terms(a, b, &r_ab, r2);
             let (m, rho) = (self.pair.mass, self.pair.rho);
             if self.own {
-                self.sum.add_own(&t, m[b] / rho[b]);
+                self.sum.add_own(&t, m[b] / rho[b], true);
             }
             if theirs {
-                self.out[b - self.first].add_theirs(&t, m[a] / rho[a]);
+                self.out[b - self.first].add_theirs(&t, m[a] / rho[a], true);
             }
         }
     }
@@ -396,6 +425,35 @@ mod tests {
             .filter(|&i| pt.kind[i] == Kind::Fluid)
             .map(|i| pt.pos[i].y)
             .fold(f64::MIN, f64::max)
+    }
+
+    #[test]
+    fn the_density_gradient_is_exact_for_a_linear_field() {
+        // The Taylor correction's gradient, L^-1 sum V (rho_b - rho_a) grad W,
+        // renormalised: exact for a linear field wherever L is regular (the
+        // lattice inside, and its surface row, where lambda is about 1/2).
+        let (mut sim, _) = shifts("surface", 1.0);
+        let g = Vec2::new(30.0, -70.0);
+        let pt = &mut sim.particles;
+        for i in 0..pt.len() {
+            pt.rho[i] = 1000.0 + g.dot(&pt.pos[i]);
+        }
+        let mut checked = 0;
+        for a in 0..sim.particles.len() {
+            if sim.particles.kind[a] != Kind::Fluid {
+                continue;
+            }
+            let s = gathered(&sim, a);
+            let e = (s.density_gradient() - g).norm() / g.norm();
+            assert!(
+                e < 1e-9,
+                "{a}: {:?} at {:?}",
+                s.density_gradient(),
+                sim.particles.pos[a]
+            );
+            checked += 1;
+        }
+        assert!(checked > 50);
     }
 
     #[test]

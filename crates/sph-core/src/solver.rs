@@ -558,6 +558,22 @@ impl Simulation {
             .par_iter_mut()
             .zip(self.shift.par_iter())
             .for_each(|(x, d)| *x += d);
+        if self.params.shifting_correction == crate::config::ShiftingCorrection::Taylor {
+            // rho(r + dr) = rho + grad rho . dr; the Verlet scheme's rho at
+            // n-1 moves with it, so that its leapfrog carries no jump.
+            let verlet = !pt.rho_prev.is_empty();
+            let sums = &self.shift_sums;
+            let step = |(a, rho): (usize, &mut f64)| {
+                let d = self.shift[a];
+                if d != Vec2::zeros() {
+                    *rho += sums[a].density_gradient().dot(&d);
+                }
+            };
+            pt.rho.par_iter_mut().enumerate().for_each(step);
+            if verlet {
+                pt.rho_prev.par_iter_mut().enumerate().for_each(step);
+            }
+        }
         self.reflect_at_plane();
     }
 

@@ -83,6 +83,21 @@ pub struct Physics {
     /// A of the shifting distance D = A h |v| dt (Skillen et al. 2013).
     #[serde(default = "default_shifting_coef")]
     pub shifting_coef: f64,
+    #[serde(default)]
+    pub shifting_correction: ShiftingCorrection,
+}
+
+/// What a shifted particle's fields do (`shifting.rs`).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ShiftingCorrection {
+    /// The fields stay with the particle (as in DualSPHysics).
+    #[default]
+    None,
+    /// The density follows the shift to first order, rho += grad rho . dr
+    /// (the Taylor step of Lind et al. 2012), so that shifting does not
+    /// carry density across a steep pressure gradient.
+    Taylor,
 }
 
 /// Particle shifting (`shifting.rs`).
@@ -134,6 +149,7 @@ impl Default for Physics {
             riemann: false,
             shifting: Shifting::default(),
             shifting_coef: default_shifting_coef(),
+            shifting_correction: ShiftingCorrection::default(),
         }
     }
 }
@@ -159,6 +175,12 @@ impl Physics {
             return Err(CaseError::new(
                 "physics.shifting_coef",
                 format!("must lie in (0, 10], got {}", self.shifting_coef),
+            ));
+        }
+        if self.shifting_correction != ShiftingCorrection::None && self.shifting == Shifting::None {
+            return Err(CaseError::new(
+                "physics.shifting_correction",
+                "corrects the shifted particles' density, but physics.shifting is \"none\"",
             ));
         }
         Ok(())
