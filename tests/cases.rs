@@ -724,6 +724,17 @@ fn a_run_writes_hdf5_xdmf_and_summary() {
     let xdmf = std::fs::read_to_string(out.join("results.xdmf")).unwrap();
     assert_eq!(xdmf.matches("<Grid Name=\"frame").count(), 3);
     assert!(xdmf.contains("results.h5:/frames/000002/position"));
+    // XDMF 3, whose polyvertex topology names its connectivity 0..n (meshio
+    // reads it back: tests/python).
+    assert!(xdmf.contains("<Xdmf Version=\"3.0\""));
+    let conn = format!("results.h5:/polyvertex_{n}");
+    assert_eq!(xdmf.matches(&conn).count(), 3, "{conn}");
+    let ids = f
+        .dataset(&format!("polyvertex_{n}"))
+        .unwrap()
+        .read_1d::<u32>()
+        .unwrap();
+    assert!(ids.iter().enumerate().all(|(i, &k)| k as usize == i));
 
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();

@@ -90,6 +90,43 @@ def test_run_reads_back(short_run):
         res.frame(3)
 
 
+def test_xdmf_reads_back_with_meshio(short_run):
+    # results.xdmf is XDMF 3: meshio's time-series reader (which refuses XDMF
+    # 2) reads every frame's fields, and they are results.h5's.
+    import meshio  # installed by scripts/env.sh
+    res = short_run
+    with meshio.xdmf.TimeSeriesReader(res.path / "results.xdmf") as r:
+        points, cells = r.read_points_cells()
+        assert r.num_steps == res.n_frames == 3
+        np.testing.assert_array_equal(points, res.frame(0)["position"])
+        assert cells[0].type == "vertex" and len(cells[0].data) == len(points)
+        for k in range(r.num_steps):
+            t, point_data, _ = r.read_data(k)
+            f = res.frame(k)
+            assert t == pytest.approx(res.times[k], abs=1e-12)
+            assert set(point_data) == {"velocity", "density", "pressure", "mass", "kind", "id"}
+            for key, values in point_data.items():
+                np.testing.assert_array_equal(values, f[key])
+
+
+def test_animate_writes_a_gif_of_every_frame(short_run, tmp_path):
+    import shutil
+
+    import sph.plot
+    from PIL import Image  # matplotlib's own dependency
+
+    gif = sph.plot.animate(short_run.path, tmp_path / "db.gif", fps=5)
+    with Image.open(gif) as im:
+        assert im.n_frames == short_run.n_frames == 3
+    with pytest.raises(ValueError, match="gif or .mp4"):
+        sph.plot.animate(short_run.path, tmp_path / "db.avi")
+    if shutil.which("ffmpeg") is None:
+        with pytest.raises(RuntimeError, match="ffmpeg"):
+            sph.plot.animate(short_run.path, tmp_path / "db.mp4")
+    else:
+        assert sph.plot.animate(short_run.path, tmp_path / "db.mp4").stat().st_size > 0
+
+
 def test_cli_gives_bitwise_equal_positions(short_run, tmp_path):
     out = tmp_path / "cli"
     cmd = [str(cli_binary()), "run", str(DAM_BREAK), "--out", str(out), "--threads", "1"]
@@ -461,3 +498,7 @@ def test_two_phase_wedge_cavity_frames_and_cavity_history(tmp_path):
     assert 0.1 < t_c < 0.26 and y_c < 0.8
     png = sph.plot.pressure_field(tmp_path / "cav", tmp_path / "cav.png", window=0.2)
     assert png.stat().st_size > 10_000
+    both = sph.plot.pressure_field(tmp_path / "cav", tmp_path / "cav_air.png", window=0.2, phases="both")
+    assert both.stat().st_size > png.stat().st_size  # the air's particles are drawn too
+    with pytest.raises(ValueError, match="phases"):
+        sph.plot.pressure_field(tmp_path / "cav", tmp_path / "x.png", phases="air")

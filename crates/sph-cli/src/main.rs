@@ -186,7 +186,10 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
 
     println!(
         "dx, h       {} m, {} m (h/dx = {}), kernel {:?}",
-        prm.dx, prm.h, case.resolution.h_over_dx, prm.kernel.kind
+        sig(prm.dx),
+        sig(prm.h),
+        case.resolution.h_over_dx,
+        prm.kernel.kind
     );
     println!(
         "c0          {:.3} m/s (max speed {:.3} m/s x {}{})",
@@ -291,7 +294,7 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
     );
     println!(
         "end time    {} s, about {:.0} steps, {} frames",
-        case.end_time(),
+        sig(case.end_time()),
         steps,
         (case.end_time() / case.frame_interval()).round() as usize + 1
     );
@@ -376,4 +379,10 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// x rounded to 9 significant digits, so that it prints as a person wrote it
+/// (h = 1.3 x 0.0025 m is 0.0032500000000000003 in full).
+fn sig(x: f64) -> f64 {
+    format!("{x:.8e}").parse().unwrap_or(x)
 }

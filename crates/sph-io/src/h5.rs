@@ -167,7 +167,21 @@ impl H5Writer {
         self.file.flush()
     }
 
+    /// The dataset of a frame's point connectivity 0..n (the XDMF topology's
+    /// data item), one per particle count.
+    pub fn polyvertex_name(n: usize) -> String {
+        format!("polyvertex_{n}")
+    }
+
     pub fn write_frame(&mut self, f: &Frame) -> hdf5::Result<()> {
+        let name = Self::polyvertex_name(f.pos.len());
+        if !self.file.link_exists(&name) {
+            let ids: Vec<u32> = (0..f.pos.len() as u32).collect();
+            self.file
+                .new_dataset_builder()
+                .with_data(&ids)
+                .create(name.as_str())?;
+        }
         let g = self.frames.create_group(&Self::frame_name(self.n_frames))?;
         g.new_attr::<f64>().create("time")?.write_scalar(&f.time)?;
         g.new_attr::<u64>().create("step")?.write_scalar(&f.step)?;

@@ -1,6 +1,8 @@
-//! `results.xdmf`: an XDMF 2 temporal collection that points into results.h5,
-//! so that ParaView (Xdmf3ReaderS or XDMF Reader) opens the frames as a time series
-//! of point clouds.
+//! `results.xdmf`: an XDMF 3 temporal collection that points into results.h5,
+//! so that ParaView (its Xdmf3 readers) opens the frames as a time series of
+//! point clouds with every field as point data, and meshio's
+//! `xdmf.TimeSeriesReader` reads it (it refuses XDMF 2, and wants each
+//! topology's connectivity as a data item: `H5Writer::polyvertex`).
 
 use std::fmt::Write;
 
@@ -13,8 +15,8 @@ pub struct XdmfFrame {
 
 pub fn render(h5_name: &str, frames: &[XdmfFrame]) -> String {
     let mut s = String::new();
-    s.push_str("<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n");
-    s.push_str("<Xdmf Version=\"2.0\">\n <Domain>\n");
+    s.push_str("<?xml version=\"1.0\" ?>\n");
+    s.push_str("<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n <Domain>\n");
     s.push_str("  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
     for f in frames {
         let n = f.n;
@@ -25,7 +27,13 @@ pub fn render(h5_name: &str, frames: &[XdmfFrame]) -> String {
             f.group
         );
         let _ = writeln!(s, "    <Time Value=\"{:.9e}\"/>", f.time);
-        let _ = writeln!(s, "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{n}\" NodesPerElement=\"1\"/>");
+        let _ = writeln!(s, "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{n}\" NodesPerElement=\"1\">");
+        let _ = writeln!(
+            s,
+            "     <DataItem Dimensions=\"{n}\" NumberType=\"UInt\" Precision=\"4\" Format=\"HDF\">{h5_name}:/{}</DataItem>",
+            crate::h5::H5Writer::polyvertex_name(n)
+        );
+        s.push_str("    </Topology>\n");
         let _ = writeln!(s, "    <Geometry GeometryType=\"XY\">");
         let _ = writeln!(
             s,
@@ -37,6 +45,7 @@ pub fn render(h5_name: &str, frames: &[XdmfFrame]) -> String {
             ("velocity", format!("{n} 2"), "Float", 8, "Vector"),
             ("density", format!("{n}"), "Float", 8, "Scalar"),
             ("pressure", format!("{n}"), "Float", 8, "Scalar"),
+            ("mass", format!("{n}"), "Float", 8, "Scalar"),
             ("kind", format!("{n}"), "UChar", 1, "Scalar"),
             ("id", format!("{n}"), "UInt", 4, "Scalar"),
         ] {

@@ -83,18 +83,13 @@ def cp_profile(out_dir, png, t_from: float = 0.3, bin_width: float = 0.05) -> Pa
     return Path(png)
 
 
-def pressure_field(out_dir, png, frame: int = -1, water_only: bool = True, arrows: bool = True,
-                   window: Optional[float] = None) -> Path:
-    """The pressure field of one frame (last by default) with the body outline
-    and velocity arrows; around the body when there is one (half-width `window`,
-    default 1.5 x the half-breadth)."""
-    plt = _plt()
-    res = Results(out_dir)
-    i = frame if frame >= 0 else res.n_frames + frame
+def _scene(res: Results, i: int, window: Optional[float]):
+    """Frame i's particles as drawn: positions, pressure, kind, velocity and a
+    mask of those in view (around the body, half-width `window`, default
+    1.5 x the half-breadth), with a half-domain run's mirror image added."""
     f = res.frame(i)
     pos, p, kind, vel = f["position"], f["pressure"], f["kind"], f["velocity"]
     body = res.body
-    fig, ax = plt.subplots(figsize=(8, 5))
     sel = np.ones(len(p), bool)
     keel, w = None, None
     if body is not None:
@@ -114,13 +109,44 @@ def pressure_field(out_dir, png, frame: int = -1, water_only: bool = True, arrow
         p, kind, sel = np.concatenate([p, p]), np.concatenate([kind, kind]), np.concatenate([sel, sel])
         if body is not None:
             sel &= (np.abs(pos[:, 0] - keel[0]) < w) & (pos[:, 1] > keel[1] - w)
+    return pos, p, kind, vel, sel
+
+
+def _fitted_figure(plt, pos, width: float = 8.0):
+    """A figure whose canvas follows the data's aspect (a wide, shallow scene
+    gets a wide, shallow canvas), with room for the colour bar."""
+    (x0, y0), (x1, y1) = pos.min(axis=0), pos.max(axis=0)
+    aspect = (y1 - y0) / max(x1 - x0, 1e-12)
+    fig, ax = plt.subplots(figsize=(width, max(2.5, min(width, 0.85 * width * aspect)) + 0.7))
+    return fig, ax, (x0, x1, y0, y1)
+
+
+def pressure_field(out_dir, png, frame: int = -1, water_only: bool = True, arrows: bool = True,
+                   window: Optional[float] = None, phases: str = "water") -> Path:
+    """The pressure field of one frame (last by default) with the body outline
+    and velocity arrows; around the body when there is one (half-width `window`,
+    default 1.5 x the half-breadth). `phases="both"` colours the air by its
+    pressure too (on the water's scale); `water_only=False` draws the walls in
+    grey. Axes in metres, the canvas fitted to the particles drawn."""
+    if phases not in ("water", "both"):
+        raise ValueError(f"phases must be 'water' or 'both', got {phases!r}")
+    plt = _plt()
+    res = Results(out_dir)
+    i = frame if frame >= 0 else res.n_frames + frame
+    pos, p, kind, vel, sel = _scene(res, i, window)
     fl = sel & (kind == 0)
+    air = sel & (kind == 3) if phases == "both" else np.zeros(len(p), bool)
+    shown = fl | air | (sel & (kind == 2)) | (sel & (kind != 0) if not water_only else False)
+    fig, ax, (x0, x1, y0, y1) = _fitted_figure(plt, pos[shown] if shown.any() else pos)
     # Robust colour limits: a few splash particles should not set the scale.
     lo, hi = np.percentile(p[fl], [1, 99]) if fl.any() else (0.0, 1.0)
     sc = ax.scatter(pos[fl, 0], pos[fl, 1], c=p[fl], s=2, cmap="viridis", vmin=lo, vmax=hi)
     fig.colorbar(sc, ax=ax, label="pressure (Pa)")
+    if air.any():
+        ax.scatter(pos[air, 0], pos[air, 1], c=p[air], s=1, cmap="viridis", vmin=lo, vmax=hi,
+                   alpha=0.5, marker="s", label="air")
     if not water_only:
-        so = sel & (kind != 0)
+        so = sel & (kind != 0) & (kind != 3)
         ax.scatter(pos[so, 0], pos[so, 1], c="0.6", s=1)
     bo = sel & (kind == 2)
     ax.scatter(pos[bo, 0], pos[bo, 1], c="k", s=1, label="body")
@@ -128,12 +154,73 @@ def pressure_field(out_dir, png, frame: int = -1, water_only: bool = True, arrow
         step = max(1, fl.sum() // 1500)
         idx = np.flatnonzero(fl)[::step]
         ax.quiver(pos[idx, 0], pos[idx, 1], vel[idx, 0], vel[idx, 1], color="w", width=0.002)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
     ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
     ax.set_title(f"t = {res.times[i]:.5f} s")
     fig.tight_layout()
     fig.savefig(png, dpi=120)
     plt.close(fig)
     return Path(png)
+
+
+def animate(out_dir, path, fps: int = 10, window: Optional[float] = None, dpi: int = 100) -> Path:
+    """A movie of the run's frames: the water coloured by pressure (one colour
+    scale for the whole movie, from the 1st to the 99th percentile of the water's
+    pressure over the frames), the body in black, the time in the corner, a
+    half-domain run mirrored. `path` ending in .gif is written with Pillow
+    (which matplotlib brings); .mp4 with ffmpeg (Debian: apt-get install ffmpeg),
+    and without it the error says so. Returns the path."""
+    plt = _plt()
+    from matplotlib import animation
+
+    path = Path(path)
+    res = Results(out_dir)
+    if res.n_frames == 0:
+        raise ValueError(f"{out_dir}: the run has no frames to animate")
+    suffix = path.suffix.lower()
+    if suffix == ".gif":
+        writer = animation.PillowWriter(fps=fps)
+    elif suffix == ".mp4":
+        if not animation.FFMpegWriter.isAvailable():
+            raise RuntimeError(f"{path}: an mp4 needs ffmpeg (Debian: apt-get install ffmpeg); "
+                               "or ask for a .gif, which needs only Pillow")
+        writer = animation.FFMpegWriter(fps=fps, bitrate=4000)
+    else:
+        raise ValueError(f"{path}: the movie's name must end in .gif or .mp4")
+    scenes = [_scene(res, i, window) for i in range(res.n_frames)]
+    water = np.concatenate([p[sel & (kind == 0)] for _, p, kind, _, sel in scenes])
+    lo, hi = np.percentile(water, [1, 99]) if len(water) else (0.0, 1.0)
+    every = np.concatenate([pos[sel & (kind != 3)] for pos, _, kind, _, sel in scenes])
+    fig, ax, (x0, x1, y0, y1) = _fitted_figure(plt, every)
+    sc = ax.scatter([], [], c=[], s=2, cmap="viridis", vmin=lo, vmax=hi)
+    bo = ax.scatter([], [], c="k", s=1)
+    fig.colorbar(sc, ax=ax, label="pressure (Pa)")
+    stamp = ax.text(0.02, 0.95, "", transform=ax.transAxes, va="top")
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    name = _case(res).get("scene", {}).get("name", "")
+    ax.set_title(name)
+    fig.tight_layout()
+
+    def draw(i):
+        pos, p, kind, _, sel = scenes[i]
+        fl, b = sel & (kind == 0), sel & (kind == 2)
+        sc.set_offsets(pos[fl])
+        sc.set_array(p[fl])
+        bo.set_offsets(pos[b] if b.any() else np.empty((0, 2)))
+        stamp.set_text(f"t = {res.times[i] * 1e3:.2f} ms")
+        return sc, bo, stamp
+
+    movie = animation.FuncAnimation(fig, draw, frames=res.n_frames, blit=False)
+    movie.save(path, writer=writer, dpi=dpi)
+    plt.close(fig)
+    return path
 
 
 def body_history(out_dir, png) -> Path:
