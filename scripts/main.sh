@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
-# The main job, end to end: build the solver, run the wedge entry (the headline
-# case) into out/wedge, and draw its figures (Cp against the similarity solution,
+# The main job, end to end: build the solver (with its Python module), run the
+# wedge entry (the headline case) into out/wedge, and draw its figures (Cp against the similarity solution,
 # the pressure field).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/env.sh
-cargo build --release --locked -p sph-cli
-./target/release/sph check cases/wedge.toml
-./target/release/sph run cases/wedge.toml --out out/wedge --overwrite
-$py -c "import matplotlib" 2>/dev/null || $py -m pip install --quiet --disable-pip-version-check matplotlib
+# One build serves both: the Python module carries the `sph` command
+# (`python -m sph`, and the console script `sph`), so HDF5 and the solver are
+# compiled once, with the profile the test suite shares.
 $py -m pip install --quiet --disable-pip-version-check ./crates/sph-py
+$py -m sph check cases/wedge.toml
+$py -m sph run cases/wedge.toml --out out/wedge --overwrite
 $py - <<'PY'
 import sph.plot
 print(sph.plot.cp_profile("out/wedge", "out/wedge/cp.png"))

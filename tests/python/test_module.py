@@ -8,6 +8,7 @@ comparison uses target/debug/sph, else target/release/sph, else builds it.
 import os
 import signal
 import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -125,6 +126,29 @@ def test_animate_writes_a_gif_of_every_frame(short_run, tmp_path):
             sph.plot.animate(short_run.path, tmp_path / "db.mp4")
     else:
         assert sph.plot.animate(short_run.path, tmp_path / "db.mp4").stat().st_size > 0
+
+
+def test_the_module_carries_the_sph_command(short_run, tmp_path):
+    # `python -m sph` (and the console script `sph`, the same entry point) is
+    # the Rust command compiled into the module: one build serves both.
+    import importlib.metadata as md
+
+    scripts = {e.name: e.value for e in md.entry_points(group="console_scripts")}
+    assert scripts.get("sph") == "sph.cli:main"
+    py = [sys.executable, "-m", "sph"]
+    r = subprocess.run(py + ["check", str(DAM_BREAK)], capture_output=True, text=True)
+    assert r.returncode == 0 and "particles   5000 fluid" in r.stdout, r.stderr
+    r = subprocess.run(py + ["nonsense"], capture_output=True, text=True)
+    assert r.returncode == 2 and "unrecognized subcommand" in r.stderr
+    out = tmp_path / "cli_run"
+    args = ["run", str(DAM_BREAK), "--out", str(out), "--threads", "1"]
+    for k, v in SHORT.items():
+        args += ["--set", f"{k}={v}"]
+    r = subprocess.run(py + args, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    np.testing.assert_array_equal(sph.Results(out).frame(-1)["position"], short_run.frame(-1)["position"])
+    r = subprocess.run(py + args, capture_output=True, text=True)
+    assert r.returncode == 1 and "--overwrite" in r.stderr
 
 
 def test_cli_gives_bitwise_equal_positions(short_run, tmp_path):

@@ -624,9 +624,18 @@ fn probe_force<'py>(
     Ok((f.x, f.y))
 }
 
+/// The `sph` command with these arguments (the program's name first), run in
+/// this process without the GIL: its exit status (`sph.cli.main`, the console
+/// script, exits with it).
+#[pyfunction]
+fn cli(py: Python<'_>, args: Vec<String>) -> i32 {
+    py.detach(|| sph_cli::main_with_args(args))
+}
+
 #[pymodule]
 #[pyo3(name = "_core")]
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(cli, m)?)?;
     m.add_function(wrap_pyfunction!(interpolate, m)?)?;
     m.add_function(wrap_pyfunction!(free_surface, m)?)?;
     m.add_function(wrap_pyfunction!(cavity, m)?)?;
