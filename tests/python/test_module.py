@@ -47,6 +47,16 @@ def short_run(tmp_path_factory):
     return sph.run(DAM_BREAK, out, overrides=SHORT, threads=1)
 
 
+def test_the_package_shows_only_its_api():
+    names = set(dir(sph))
+    assert not names & {"np", "os", "json", "h5py", "Any", "Dict", "Mapping", "warnings", "Path"}
+    assert set(sph.__all__) <= names
+    for name in sph.__all__:
+        obj = getattr(sph, name)
+        if callable(obj):
+            assert (obj.__doc__ or "").strip(), f"sph.{name} has no docstring"
+
+
 def test_version():
     v = sph.version()
     assert isinstance(v, str) and v
@@ -146,6 +156,8 @@ def test_the_module_carries_the_sph_command(short_run, tmp_path):
         args += ["--set", f"{k}={v}"]
     r = subprocess.run(py + args, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+    # It ends by saying where the outputs are and how to plot them.
+    assert f"outputs in {out}: results.h5" in r.stderr and "sph.plot.pressure_field" in r.stderr
     np.testing.assert_array_equal(sph.Results(out).frame(-1)["position"], short_run.frame(-1)["position"])
     r = subprocess.run(py + args, capture_output=True, text=True)
     assert r.returncode == 1 and "--overwrite" in r.stderr

@@ -373,6 +373,7 @@ pub fn main_with_args<I: IntoIterator<Item = String>>(args: I) -> i32 {
             if s.status != "completed" {
                 anyhow::bail!("{}", s.message);
             }
+            eprintln!("{}", outputs_line(&out, &c));
             Ok(())
         })(),
     };
@@ -389,4 +390,18 @@ pub fn main_with_args<I: IntoIterator<Item = String>>(args: I) -> i32 {
 /// (h = 1.3 x 0.0025 m is 0.0032500000000000003 in full).
 fn sig(x: f64) -> f64 {
     format!("{x:.8e}").parse().unwrap_or(x)
+}
+
+/// What a finished run wrote, and how to look at it.
+fn outputs_line(out: &std::path::Path, case: &sph_core::Case) -> String {
+    let d = out.display();
+    let mut files = vec!["results.h5", "results.xdmf (ParaView)", "summary.json"];
+    if case.body.is_some() {
+        files.push("body.csv");
+    }
+    format!(
+        "outputs in {d}: {}
+plot: python -c \"import sph.plot; sph.plot.pressure_field('{d}', '{d}/pressure.png')\"",
+        files.join(", ")
+    )
 }

@@ -43,6 +43,12 @@ __all__ = [
 
 __version__: str = _core.__version__
 
+
+def __dir__():
+    """The package's API (``__all__``) and its modules, not the names its code
+    imports (numpy, h5py, typing ...): what ``dir(sph)`` and tab completion show."""
+    return sorted(__all__ + ["FRAME_FIELDS", "cavity", "cli", "plot", "sweep"])
+
 PathLike = Union[str, "os.PathLike[str]"]
 Overrides = Union[Mapping[str, Any], Sequence[str], None]
 
