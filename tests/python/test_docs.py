@@ -43,3 +43,13 @@ def test_the_summary_lists_every_page():
     listed = set(LINK.findall(summary))
     pages = {p.name for p in (ROOT / "docs").glob("*.md")} - {"SUMMARY.md"}
     assert pages <= listed, pages - listed
+
+
+def test_the_api_page_is_current():
+    # docs/api.md is generated from the installed module's docstrings.
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, str(ROOT / "scripts" / "api_doc.py"), "--check"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
