@@ -39,9 +39,8 @@ for name in exp["fields"]:
     if a != last[name]:
         fail.append(f"last frame: {name} differs from results.h5")
     else:
-        lo, hi = min(a if not isinstance(a[0], list) else [min(x) for x in a]), max(
-            a if not isinstance(a[0], list) else [max(x) for x in a])
-        print(f"  {name:9s} {lo:.6g} .. {hi:.6g}")
+        flat = [x for v in a for x in (v if isinstance(v, list) else [v])]
+        print(f"  {name:9s} {min(flat):.6g} .. {max(flat):.6g}")
 view = GetActiveViewOrCreate("RenderView")
 view.ViewSize = [1000, 600]
 view.ViewTime = times[-1]

@@ -31,7 +31,7 @@
 //! function of the state, so a restart stays bit-identical.
 
 use crate::cells::CellList;
-use crate::config::Shifting;
+use crate::config::{Shifting, ShiftingCorrection};
 use crate::params::Params;
 use crate::particles::{Kind, Vec2};
 use rayon::prelude::*;
@@ -191,6 +191,8 @@ struct Pair<'a> {
     rho: &'a [f64],
     mass: &'a [f64],
     kind: &'a [Kind],
+    /// The density gradient is summed (the Taylor correction is on).
+    grad: bool,
 }
 
 impl<'a> Pair<'a> {
@@ -200,6 +202,7 @@ impl<'a> Pair<'a> {
             rho,
             mass,
             kind,
+            grad: prm.shifting_correction == ShiftingCorrection::Taylor,
         }
     }
 
@@ -209,7 +212,7 @@ impl<'a> Pair<'a> {
         s.add_own(
             &self.terms(a, b, r_ab, r2),
             self.mass[b] / self.rho[b],
-            true,
+            self.grad,
         );
     }
 
@@ -217,8 +220,12 @@ impl<'a> Pair<'a> {
     fn terms(&self, a: usize, b: usize, r_ab: &Vec2, r2: f64) -> Terms {
         let r = r2.sqrt();
         let f = self.bracket.kernel.f(r);
-        self.bracket
-            .terms(r_ab, r, f, &(r_ab * f), self.rho[b] - self.rho[a])
+        let d_rho = if self.grad {
+            self.rho[b] - self.rho[a]
+        } else {
+            0.0
+        };
+        self.bracket.terms(r_ab, r, f, &(r_ab * f), d_rho)
     }
 }
 
@@ -284,10 +291,10 @@ pub fn all_sums(
             let t = self.pair.terms(a, b, &r_ab, r2);
             let (m, rho) = (self.pair.mass, self.pair.rho);
             if self.own {
-                self.sum.add_own(&t, m[b] / rho[b], true);
+                self.sum.add_own(&t, m[b] / rho[b], self.pair.grad);
             }
             if theirs {
-                self.out[b - self.first].add_theirs(&t, m[a] / rho[a], true);
+                self.out[b - self.first].add_theirs(&t, m[a] / rho[a], self.pair.grad);
             }
         }
     }
@@ -381,6 +388,9 @@ mod tests {
         .unwrap();
         let mut case: Case = toml::from_str(&format!("{text}\n")).unwrap();
         case.resolution.dx = 0.05;
+        // The gradient of the Taylor correction is summed too (the shifts
+        // themselves do not depend on it).
+        case.physics.shifting_correction = ShiftingCorrection::Taylor;
         case.physics.shifting = match overrides {
             "surface" => Shifting::Fickian,
             _ => Shifting::FickianNoSurface,
@@ -556,7 +566,8 @@ mod tests {
             let g = gathered(&sim, a);
             worst = worst
                 .max((g.grad_c - h.grad_c).norm())
-                .max((g.grad_v - h.grad_v).norm());
+                .max((g.grad_v - h.grad_v).norm())
+                .max((g.grad_rho - h.grad_rho).norm());
             for q in 0..3 {
                 worst = worst.max((g.l[q] - h.l[q]).abs());
             }

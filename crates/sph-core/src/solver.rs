@@ -561,17 +561,26 @@ impl Simulation {
         if self.params.shifting_correction == crate::config::ShiftingCorrection::Taylor {
             // rho(r + dr) = rho + grad rho . dr; the Verlet scheme's rho at
             // n-1 moves with it, so that its leapfrog carries no jump.
-            let verlet = !pt.rho_prev.is_empty();
-            let sums = &self.shift_sums;
-            let step = |(a, rho): (usize, &mut f64)| {
-                let d = self.shift[a];
-                if d != Vec2::zeros() {
-                    *rho += sums[a].density_gradient().dot(&d);
-                }
+            let (sums, shift) = (&self.shift_sums, &self.shift);
+            let change = |a: usize| match shift[a] {
+                d if d == Vec2::zeros() => 0.0,
+                d => sums[a].density_gradient().dot(&d),
             };
-            pt.rho.par_iter_mut().enumerate().for_each(step);
-            if verlet {
-                pt.rho_prev.par_iter_mut().enumerate().for_each(step);
+            if pt.rho_prev.is_empty() {
+                pt.rho
+                    .par_iter_mut()
+                    .enumerate()
+                    .for_each(|(a, rho)| *rho += change(a));
+            } else {
+                pt.rho
+                    .par_iter_mut()
+                    .zip(pt.rho_prev.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(a, (rho, prev))| {
+                        let c = change(a);
+                        *rho += c;
+                        *prev += c;
+                    });
             }
         }
         self.reflect_at_plane();

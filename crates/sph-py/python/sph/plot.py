@@ -190,10 +190,16 @@ def animate(out_dir, path, fps: int = 10, window: Optional[float] = None, dpi: i
         writer = animation.FFMpegWriter(fps=fps, bitrate=4000)
     else:
         raise ValueError(f"{path}: the movie's name must end in .gif or .mp4")
-    scenes = [_scene(res, i, window) for i in range(res.n_frames)]
-    water = np.concatenate([p[sel & (kind == 0)] for _, p, kind, _, sel in scenes])
+    # Each frame read once, keeping only what is drawn: the water in view
+    # (positions, pressure) and the body.
+    scenes = []
+    for i in range(res.n_frames):
+        pos, p, kind, _, sel = _scene(res, i, window)
+        fl, b = sel & (kind == 0), sel & (kind == 2)
+        scenes.append((pos[fl], p[fl], pos[b]))
+    water = np.concatenate([p for _, p, _ in scenes])
     lo, hi = np.percentile(water, [1, 99]) if len(water) else (0.0, 1.0)
-    every = np.concatenate([pos[sel & (kind != 3)] for pos, _, kind, _, sel in scenes])
+    every = np.concatenate([np.vstack([w, b]) for w, _, b in scenes])
     fig, ax, (x0, x1, y0, y1) = _fitted_figure(plt, every)
     sc = ax.scatter([], [], c=[], s=2, cmap="viridis", vmin=lo, vmax=hi)
     bo = ax.scatter([], [], c="k", s=1)
@@ -209,11 +215,10 @@ def animate(out_dir, path, fps: int = 10, window: Optional[float] = None, dpi: i
     fig.tight_layout()
 
     def draw(i):
-        pos, p, kind, _, sel = scenes[i]
-        fl, b = sel & (kind == 0), sel & (kind == 2)
-        sc.set_offsets(pos[fl])
-        sc.set_array(p[fl])
-        bo.set_offsets(pos[b] if b.any() else np.empty((0, 2)))
+        water_pos, p, body_pos = scenes[i]
+        sc.set_offsets(water_pos)
+        sc.set_array(p)
+        bo.set_offsets(body_pos)
         stamp.set_text(f"t = {res.times[i] * 1e3:.2f} ms")
         return sc, bo, stamp
 
