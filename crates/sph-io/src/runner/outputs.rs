@@ -1,0 +1,408 @@
+//! The files of an output folder that grow during a run: results.h5 and its
+//! XDMF index, body.csv, cp.csv, gauges.csv and probes.csv. `Outputs` opens
+//! them (fresh, or cut back to a checkpoint) and says where they stand.
+
+use super::{werr, RunError};
+use crate::checkpoint::Checkpoint;
+use crate::h5::{H5Writer, SeriesRow};
+use crate::xdmf::{self, XdmfFrame};
+use sph_core::{Case, Simulation};
+use std::path::{Path, PathBuf};
+
+/// The text outputs a checkpoint records the size of (truncated back on resume).
+pub(super) const TEXT_OUTPUTS: [&str; 4] = ["body.csv", "cp.csv", "probes.csv", "gauges.csv"];
+
+/// Every growing output of one run.
+pub(super) struct Outputs {
+    dir: PathBuf,
+    h5_path: PathBuf,
+    xdmf_path: PathBuf,
+    pub h5: H5Writer,
+    body: Option<BodyOutput>,
+    points: Option<PointProbes>,
+    /// The frames written so far, as results.xdmf lists them.
+    pub index: Vec<XdmfFrame>,
+}
+
+impl Outputs {
+    /// Create the outputs of a fresh run (`resumed` None) or reopen those of
+    /// the run a checkpoint stands in, cut back to where it was taken.
+    pub fn open(
+        case: &Case,
+        sim: &Simulation,
+        dir: &Path,
+        attributes: &[(&str, &str)],
+        resumed: Option<&Checkpoint>,
+    ) -> Result<Self, RunError> {
+        let h5_path = dir.join("results.h5");
+        let xdmf_path = dir.join("results.xdmf");
+        let h5 = match resumed {
+            Some(ck) => H5Writer::reopen(
+                &h5_path,
+                ck.schedule.frame_times.len(),
+                ck.schedule.n_series,
+            ),
+            None => H5Writer::create(
+                &h5_path,
+                attributes,
+                &[
+                    ("dx", sim.params.dx),
+                    ("h", sim.params.h),
+                    ("c0", sim.params.eos.c0),
+                    ("rho0", sim.params.eos.rho0),
+                ],
+            ),
+        }
+        .map_err(|e| werr(&h5_path, e))?;
+        let sizes = resumed.map(|ck| ck.schedule.files.as_slice());
+        let body = match &sim.body {
+            Some(b) => Some(
+                BodyOutput::create(
+                    dir,
+                    &h5,
+                    case,
+                    b,
+                    resumed.map(|ck| (ck.schedule.body_rows, sizes.unwrap_or(&[]))),
+                )
+                .map_err(|e| werr(dir, e))?,
+            ),
+            None => None,
+        };
+        let points =
+            PointProbes::create(dir, &case.output.probes, sizes).map_err(|e| werr(dir, e))?;
+        let n = sim.particles.len();
+        let index = resumed.map_or(Vec::new(), |ck| {
+            ck.schedule
+                .frame_times
+                .iter()
+                .enumerate()
+                .map(|(k, &time)| XdmfFrame {
+                    time,
+                    group: H5Writer::frame_name(k),
+                    n,
+                })
+                .collect()
+        });
+        Ok(Outputs {
+            dir: dir.to_path_buf(),
+            h5_path,
+            xdmf_path,
+            h5,
+            body,
+            points,
+            index,
+        })
+    }
+
+    pub fn has_body(&self) -> bool {
+        self.body.is_some()
+    }
+
+    /// Rewrite results.xdmf to list the frames written so far.
+    pub fn write_index(&self) -> Result<(), RunError> {
+        std::fs::write(&self.xdmf_path, xdmf::render("results.h5", &self.index))
+            .map_err(|e| werr(&self.xdmf_path, e))
+    }
+
+    /// A frame of every particle into results.h5, listed in results.xdmf.
+    pub fn frame(&mut self, sim: &Simulation) -> Result<(), RunError> {
+        let f = sim.frame();
+        self.h5
+            .write_frame(&f)
+            .map_err(|e| werr(&self.h5_path, e))?;
+        self.index.push(XdmfFrame {
+            time: f.time,
+            group: H5Writer::frame_name(self.index.len()),
+            n: f.pos.len(),
+        });
+        self.write_index()
+    }
+
+    /// The rows written at every series row: body.csv, gauges.csv, probes.csv.
+    pub fn series(&mut self, sim: &Simulation) -> Result<(), RunError> {
+        if let Some(b) = &mut self.body {
+            b.series(sim).map_err(|e| werr(&self.dir, e))?;
+        }
+        if let Some(p) = &mut self.points {
+            p.sample(sim).map_err(|e| werr(&self.dir, e))?;
+        }
+        Ok(())
+    }
+
+    /// The body's probes, at every probe interval: /body and cp.csv.
+    pub fn probes(&mut self, sim: &Simulation) -> Result<(), RunError> {
+        if let Some(b) = &mut self.body {
+            b.frame(sim).map_err(|e| werr(&self.dir, e))?;
+        }
+        Ok(())
+    }
+
+    /// Append the series rows gathered since the last call to results.h5.
+    pub fn append_series(&mut self, rows: &[SeriesRow]) -> Result<(), RunError> {
+        self.h5
+            .append_series(rows)
+            .map_err(|e| werr(&self.h5_path, e))
+    }
+
+    pub fn mark_last_good(&mut self) -> Result<(), RunError> {
+        self.h5.mark_last_good().map_err(|e| werr(&self.h5_path, e))
+    }
+
+    /// Flush every file, so that what a checkpoint records is on disk.
+    pub fn flush(&mut self) -> Result<(), RunError> {
+        self.h5.flush().map_err(|e| werr(&self.h5_path, e))?;
+        if let Some(b) = self.body.as_mut() {
+            b.flush().map_err(|e| werr(&self.dir, e))?;
+        }
+        if let Some(p) = self.points.as_mut() {
+            p.flush().map_err(|e| werr(&self.dir, e))?;
+        }
+        Ok(())
+    }
+
+    /// The rows of the /body group written so far.
+    pub fn body_rows(&self) -> usize {
+        self.body.as_ref().map_or(0, |b| b.h5.rows())
+    }
+
+    /// The size of each text output on disk (call after `flush`).
+    pub fn text_sizes(&self) -> Vec<(String, u64)> {
+        TEXT_OUTPUTS
+            .iter()
+            .filter_map(|name| {
+                let m = std::fs::metadata(self.dir.join(name)).ok()?;
+                Some((name.to_string(), m.len()))
+            })
+            .collect()
+    }
+
+    /// Flush and close everything; returns the number of frames written.
+    pub fn close(mut self) -> Result<usize, RunError> {
+        self.flush()?;
+        drop(self.body.take());
+        Ok(self.h5.n_frames)
+    }
+}
+
+/// The body's outputs: DIR/body.csv (every series row), the /body group and, for
+/// a constant-speed entry, DIR/cp.csv (every frame).
+struct BodyOutput {
+    h5: crate::h5::BodyWriter,
+    csv: std::io::BufWriter<std::fs::File>,
+    cp: Option<(std::io::BufWriter<std::fs::File>, CpScale)>,
+    /// gauges.csv (`body.gauges`): t, then the pressure (Pa) at each gauge.
+    gauges: Option<std::io::BufWriter<std::fs::File>>,
+}
+
+/// What turns a probe pressure into the similarity coordinates of wedge.md.
+struct CpScale {
+    /// Undisturbed free surface (m).
+    y_free: f64,
+    speed: f64,
+    /// Time of first contact of the keel (s).
+    t_contact: f64,
+    rho0: f64,
+}
+
+/// A text output: created with its header line, or (resuming) the existing
+/// file cut back to the size the checkpoint recorded, to be appended to.
+fn text_output(
+    dir: &Path,
+    name: &str,
+    header: &str,
+    resume: Option<&[(String, u64)]>,
+) -> std::io::Result<std::io::BufWriter<std::fs::File>> {
+    use std::io::{Seek, Write};
+    let path = dir.join(name);
+    match resume {
+        Some(sizes) => {
+            let size = sizes.iter().find(|(n, _)| n == name).map(|(_, s)| *s);
+            let Some(size) = size else {
+                return Err(std::io::Error::other(format!(
+                    "the checkpoint does not record {name}"
+                )));
+            };
+            let mut f = std::fs::OpenOptions::new().write(true).open(&path)?;
+            f.set_len(size)?;
+            f.seek(std::io::SeekFrom::End(0))?;
+            Ok(std::io::BufWriter::new(f))
+        }
+        None => {
+            let mut f = std::io::BufWriter::new(std::fs::File::create(&path)?);
+            writeln!(f, "{header}")?;
+            Ok(f)
+        }
+    }
+}
+
+impl BodyOutput {
+    /// `resume`: the /body rows and the text-file sizes of a checkpoint.
+    fn create(
+        dir: &Path,
+        w: &H5Writer,
+        case: &Case,
+        b: &sph_core::body::RigidBody,
+        resume: Option<(usize, &[(String, u64)])>,
+    ) -> Result<Self, String> {
+        let h5 = match resume {
+            Some((rows, _)) => crate::h5::BodyWriter::reopen(w, rows),
+            None => crate::h5::BodyWriter::create(w, &b.probes),
+        }
+        .map_err(|e| e.to_string())?;
+        let sizes = resume.map(|r| r.1);
+        let gauges = if b.gauges.is_empty() {
+            None
+        } else {
+            let names: Vec<String> = (0..b.gauges.len()).map(|i| format!("g{i}")).collect();
+            Some(
+                text_output(dir, "gauges.csv", &format!("t,{}", names.join(",")), sizes)
+                    .map_err(|e| format!("gauges.csv: {e}"))?,
+            )
+        };
+        let csv = text_output(
+            dir,
+            "body.csv",
+            "t,x,y,vx,vy,fx,fy,fx_probe,fy_probe,theta,omega,moment",
+            sizes,
+        )
+        .map_err(|e| format!("body.csv: {e}"))?;
+        let cp = if b.config.motion == sph_core::config::MotionKind::Constant {
+            let f = text_output(dir, "cp.csv", "t,z_over_vt,cp", sizes)
+                .map_err(|e| format!("cp.csv: {e}"))?;
+            let y_free = case.water_top();
+            Some((
+                f,
+                CpScale {
+                    y_free,
+                    speed: b.config.speed,
+                    t_contact: (b.keel0.y - y_free) / b.config.speed,
+                    rho0: case.fluid.rho0,
+                },
+            ))
+        } else {
+            None
+        };
+        Ok(BodyOutput {
+            h5,
+            csv,
+            cp,
+            gauges,
+        })
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        use std::io::Write;
+        if let Some((f, _)) = &mut self.cp {
+            f.flush()?;
+        }
+        if let Some(f) = &mut self.gauges {
+            f.flush()?;
+        }
+        self.csv.flush()
+    }
+
+    fn series(&mut self, sim: &Simulation) -> std::io::Result<()> {
+        use std::io::Write;
+        let b = sim.body.as_ref().expect("body output without body");
+        let fp = sim.probe_force(&sim.probe_samples());
+        if let Some(g) = &mut self.gauges {
+            let vals: Vec<String> = sim
+                .gauge_samples()
+                .iter()
+                .map(|s| format!("{:.9e}", s.pressure))
+                .collect();
+            writeln!(g, "{:.9e},{}", sim.time, vals.join(","))?;
+        }
+        let v = b.kin.vel;
+        let f = sim.body_force;
+        writeln!(
+            self.csv,
+            "{:.9e},{:.9e},{:.9e},{:.12e},{:.12e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+            sim.time,
+            b.keel.x,
+            b.keel.y,
+            v.x,
+            v.y,
+            f.x,
+            f.y,
+            fp.x,
+            fp.y,
+            b.theta,
+            b.kin.omega,
+            sim.body_moment
+        )
+    }
+
+    fn frame(&mut self, sim: &Simulation) -> Result<(), String> {
+        use std::io::Write;
+        let b = sim.body.as_ref().expect("body output without body");
+        let samples = sim.probe_samples();
+        self.h5
+            .append(sim.time, b.keel, sim.body_force, &samples)
+            .map_err(|e| e.to_string())?;
+        if let Some((f, sc)) = &mut self.cp {
+            let surface_y: Vec<f64> = b.probes.iter().map(|p| p.surface.y).collect();
+            let face: Vec<u32> = b.probes.iter().map(|p| p.face as u32).collect();
+            let pressure: Vec<f64> = samples.iter().map(|s| s.pressure).collect();
+            let valid: Vec<bool> = samples.iter().map(|s| s.valid).collect();
+            let rows = sph_core::postprocess::cp_rows(
+                sim.time,
+                b.keel.y,
+                &surface_y,
+                &face,
+                &pressure,
+                &valid,
+                sc.y_free,
+                sc.speed,
+                sc.t_contact,
+                sc.rho0,
+            );
+            for r in rows {
+                writeln!(f, "{:.9e},{:.6e},{:.6e}", r[0], r[1], r[2]).map_err(|e| e.to_string())?;
+            }
+            f.flush().map_err(|e| e.to_string())?;
+        }
+        self.csv.flush().map_err(|e| e.to_string())
+    }
+}
+
+/// DIR/probes.csv: the pressure at fixed points (`output.probes`), one row per
+/// series row: t, p0, p1, ... (Pa; 0 where the kernel support holds too little
+/// fluid, see `sph_core::probes`).
+struct PointProbes {
+    points: Vec<sph_core::Vec2>,
+    csv: std::io::BufWriter<std::fs::File>,
+}
+
+impl PointProbes {
+    fn create(
+        dir: &Path,
+        points: &[[f64; 2]],
+        resume: Option<&[(String, u64)]>,
+    ) -> std::io::Result<Option<Self>> {
+        if points.is_empty() {
+            return Ok(None);
+        }
+        let names: Vec<String> = (0..points.len()).map(|i| format!("p{i}")).collect();
+        let csv = text_output(dir, "probes.csv", &format!("t,{}", names.join(",")), resume)?;
+        Ok(Some(PointProbes {
+            points: points
+                .iter()
+                .map(|p| sph_core::Vec2::new(p[0], p[1]))
+                .collect(),
+            csv,
+        }))
+    }
+
+    fn sample(&mut self, sim: &Simulation) -> std::io::Result<()> {
+        use std::io::Write;
+        let s = sph_core::probes::sample_pressure(sim, &self.points);
+        let vals: Vec<String> = s.iter().map(|x| format!("{:.9e}", x.pressure)).collect();
+        writeln!(self.csv, "{:.9e},{}", sim.time, vals.join(","))
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        use std::io::Write;
+        self.csv.flush()
+    }
+}
