@@ -1,0 +1,464 @@
+//! The rigid body (`[body]`) and the sea sized around it (`[sea]`).
+
+use super::scene::default_walls;
+use super::{finite, non_negative, positive, Case, CaseError, Tank, WaterBlock};
+use serde::{Deserialize, Serialize};
+
+/// Body shapes.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Shape {
+    /// A symmetric wedge, keel down, with optional vertical sides above the knuckles.
+    #[default]
+    Wedge,
+}
+
+/// How a surface probe reads the pressure (probes.rs).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ProbeMethod {
+    /// A kernel-weighted linear fit of the water's pressure beyond the first
+    /// particle layer, evaluated on the surface itself.
+    #[default]
+    Linear,
+    /// The Shepard (kernel) average at `probe_offset` dx into the water.
+    Shepard,
+}
+
+/// How the body moves.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum MotionKind {
+    /// Straight down at `speed`.
+    #[default]
+    Constant,
+    /// Velocity interpolated linearly in `velocity_table`.
+    Table,
+    /// Moved by the water, gravity and `external_force` (Newton's second law for
+    /// the degrees of freedom in `free`), from an initial downward `speed`.
+    Free,
+}
+
+/// A degree of freedom of a free body.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Dof {
+    X,
+    Y,
+    Rotation,
+}
+
+impl Dof {
+    pub fn name(self) -> &'static str {
+        match self {
+            Dof::X => "x",
+            Dof::Y => "y",
+            Dof::Rotation => "rotation",
+        }
+    }
+}
+
+fn default_free() -> Vec<Dof> {
+    vec![Dof::Y]
+}
+
+/// A rigid body of boundary particles (same wall model as the tank).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    #[serde(default)]
+    pub shape: Shape,
+    /// Deadrise angle: between a face and the horizontal (degrees).
+    pub deadrise_deg: f64,
+    /// Half-breadth: keel to knuckle, horizontally (m).
+    pub half_breadth: f64,
+    /// Height of the vertical sides above the knuckles (m); 0 for none.
+    #[serde(default)]
+    pub side_height: f64,
+    /// Keel position at t = 0 (m); default: the middle of the water, at its surface.
+    #[serde(default)]
+    pub keel: Option<[f64; 2]>,
+    #[serde(default)]
+    pub motion: MotionKind,
+    /// Entry speed, downward positive (m/s), for constant motion.
+    #[serde(default)]
+    pub speed: f64,
+    /// Rows [t, vx, vy] (s, m/s) for table motion, t increasing.
+    #[serde(default)]
+    pub velocity_table: Vec<[f64; 3]>,
+    /// Layers of body particles; default: enough to fill the kernel support.
+    #[serde(default)]
+    pub layers: Option<usize>,
+    /// Distance of the pressure probes from the surface, into the fluid, in dx.
+    #[serde(default = "default_probe_offset")]
+    pub probe_offset: f64,
+    /// How the probes read the surface pressure: "linear" or "shepard".
+    #[serde(default)]
+    pub probe_method: ProbeMethod,
+    /// Fraction of the half-breadth wetted (Wagner) at the default end time.
+    #[serde(default = "default_wetted_fraction")]
+    pub wetted_fraction: f64,
+    /// Pressure gauges fixed on the surface: distances (m) along it from the
+    /// keel, positive up the right half, negative up the left; written to
+    /// gauges.csv every series row.
+    #[serde(default)]
+    pub gauges: Vec<f64>,
+    /// Mass per metre of span (kg/m), for free motion.
+    #[serde(default)]
+    pub mass: Option<f64>,
+    /// Moment of inertia about the centre of mass per metre of span (kg m),
+    /// for free motion with "rotation" free.
+    #[serde(default)]
+    pub inertia: Option<f64>,
+    /// Centre of mass relative to the keel (m); default: the centroid of the
+    /// section (wedge and sides, uniformly filled).
+    #[serde(default)]
+    pub centre_of_mass: Option<[f64; 2]>,
+    /// Degrees of freedom a free body moves in; the others are held fixed.
+    #[serde(default = "default_free")]
+    pub free: Vec<Dof>,
+    /// Constant external force and moment on a free body: [fx, fy, mz]
+    /// (N/m, N/m, N m/m; mz anticlockwise), added to gravity and the water.
+    #[serde(default)]
+    pub external_force: [f64; 3],
+    /// A free body keeps its initial velocity until this time (s), as a drop rig
+    /// holds its model before letting go; the water settles around it meanwhile.
+    #[serde(default)]
+    pub release_time: f64,
+}
+
+fn default_probe_offset() -> f64 {
+    0.5
+}
+fn default_wetted_fraction() -> f64 {
+    0.8
+}
+
+/// The water around a body when the case gives no tank: a rectangle of still
+/// water with walls at the sides and bottom, sized in units of the final
+/// wetted half-width c_end (default 8 c_end wide, 3 c_end deep).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Sea {
+    /// Width of the water (m).
+    #[serde(default)]
+    pub width: Option<f64>,
+    /// Depth of the water (m).
+    #[serde(default)]
+    pub depth: Option<f64>,
+}
+
+impl Body {
+    pub fn tan_beta(&self) -> f64 {
+        self.deadrise_deg.to_radians().tan()
+    }
+
+    /// Wagner's kappa = pi / (2 tan beta): c = kappa V t.
+    pub fn kappa(&self) -> f64 {
+        std::f64::consts::FRAC_PI_2 / self.tan_beta()
+    }
+
+    /// The largest downward entry speed of the motion (m/s); for a free body,
+    /// the initial speed.
+    pub fn entry_speed(&self) -> f64 {
+        match self.motion {
+            MotionKind::Constant | MotionKind::Free => self.speed,
+            MotionKind::Table => self
+                .velocity_table
+                .iter()
+                .map(|r| -r[2])
+                .fold(0.0, f64::max),
+        }
+    }
+
+    /// Height of the knuckle above the keel (m).
+    pub fn knuckle_rise(&self) -> f64 {
+        self.half_breadth * self.tan_beta()
+    }
+
+    /// Area of the whole section, wedge and sides (m^2).
+    pub fn section_area(&self) -> f64 {
+        let (b, r) = (self.half_breadth, self.knuckle_rise());
+        b * r + 2.0 * b * self.side_height
+    }
+
+    /// Centre of mass relative to the keel (m): given, or the section's centroid
+    /// (triangle at 2/3 of the rise, sides' rectangle at its middle).
+    pub fn centre_of_mass(&self) -> [f64; 2] {
+        if let Some(c) = self.centre_of_mass {
+            return c;
+        }
+        let (b, r, s) = (self.half_breadth, self.knuckle_rise(), self.side_height);
+        let (a_tri, a_side) = (b * r, 2.0 * b * s);
+        let y = (a_tri * 2.0 * r / 3.0 + a_side * (r + 0.5 * s)) / (a_tri + a_side);
+        [0.0, y]
+    }
+
+    pub fn is_free(&self, d: Dof) -> bool {
+        self.motion == MotionKind::Free && self.free.contains(&d)
+    }
+
+    /// Velocity (vx, vy) at time t (for a free body: at t = 0).
+    pub fn velocity(&self, t: f64) -> [f64; 2] {
+        match self.motion {
+            MotionKind::Constant | MotionKind::Free => [0.0, -self.speed],
+            MotionKind::Table => {
+                let tab = &self.velocity_table;
+                let k = tab.partition_point(|r| r[0] <= t);
+                if k == 0 {
+                    [tab[0][1], tab[0][2]]
+                } else if k == tab.len() {
+                    [tab[k - 1][1], tab[k - 1][2]]
+                } else {
+                    let (a, b) = (tab[k - 1], tab[k]);
+                    let s = (t - a[0]) / (b[0] - a[0]);
+                    [a[1] + s * (b[1] - a[1]), a[2] + s * (b[2] - a[2])]
+                }
+            }
+        }
+    }
+
+    /// Acceleration at time t (piecewise constant for a table; for a free body,
+    /// zero: its acceleration comes from the forces).
+    pub fn acceleration(&self, t: f64) -> [f64; 2] {
+        match self.motion {
+            MotionKind::Constant | MotionKind::Free => [0.0, 0.0],
+            MotionKind::Table => {
+                let tab = &self.velocity_table;
+                let k = tab.partition_point(|r| r[0] <= t);
+                if k == 0 || k == tab.len() {
+                    [0.0, 0.0]
+                } else {
+                    let (a, b) = (tab[k - 1], tab[k]);
+                    let dt = b[0] - a[0];
+                    [(b[1] - a[1]) / dt, (b[2] - a[2]) / dt]
+                }
+            }
+        }
+    }
+}
+
+impl Case {
+    /// Fill in what a body scene derives from its body: the tank and water (from
+    /// `[sea]`), the keel position, the end time. A no-op for other scenes.
+    pub fn resolve(&mut self) -> Result<(), CaseError> {
+        if self.air.as_ref().is_some_and(|a| !a.enabled) {
+            self.air = None;
+        }
+        let Some(body) = self.body.clone() else {
+            return Ok(());
+        };
+        check_body(&body)?;
+        let c_end = body.wetted_fraction * body.half_breadth;
+        if self.tank.is_none() {
+            if !self.water.is_empty() {
+                return Err(CaseError::new(
+                    "water",
+                    "give [tank] with the water blocks, or neither (then [sea] sizes the water)",
+                ));
+            }
+            let w = self.sea.width.unwrap_or(8.0 * c_end);
+            let d = self.sea.depth.unwrap_or(3.0 * c_end);
+            positive("sea.width", w)?;
+            positive("sea.depth", d)?;
+            self.sea = Sea {
+                width: Some(w),
+                depth: Some(d),
+            };
+            let above = body.knuckle_rise() + body.side_height + body.half_breadth;
+            let air = self.air.as_ref().map_or(0.0, |a| a.layer);
+            self.tank = Some(Tank {
+                width: w,
+                height: d + above.max(air),
+                walls: default_walls(),
+                layers: None,
+                free_slip: vec![],
+            });
+            self.water = vec![WaterBlock {
+                x: [0.0, w],
+                y: [0.0, d],
+                velocity: [0.0, 0.0],
+            }];
+        }
+        let b = self.body.as_mut().expect("checked above");
+        if b.keel.is_none() {
+            let tank = self.tank.as_ref().expect("set above");
+            let top = self.water.iter().map(|w| w.y[1]).fold(0.0, f64::max);
+            b.keel = Some([0.5 * tank.width, top]);
+        }
+        if self.time.end.is_none() {
+            if body.motion != MotionKind::Constant {
+                return Err(CaseError::new(
+                    "time.end",
+                    "is needed unless the body moves at constant speed",
+                ));
+            }
+            // Wagner: c = kappa V t, so c_end is wetted at t = c_end / (kappa V).
+            self.time.end = Some(c_end / (body.kappa() * body.speed));
+        }
+        Ok(())
+    }
+
+    /// The body against the symmetry plane, the tank and the spacing.
+    pub(super) fn validate_body(&self, tank: &Tank) -> Result<(), CaseError> {
+        let dx = self.resolution.dx;
+        if let Some(b) = &self.body {
+            check_body(b)?;
+            if self.symmetry.enabled && b.gauges.iter().any(|&g| g < 0.0) {
+                return Err(CaseError::new(
+                    "body.gauges",
+                    "a negative position lies on the left half, which the symmetry plane \
+                     leaves out; give its mirror image (the same distance, positive)",
+                ));
+            }
+            let e = b.external_force;
+            let sideways =
+                b.is_free(Dof::X) || b.is_free(Dof::Rotation) || e[0] != 0.0 || e[2] != 0.0;
+            if self.symmetry.enabled && sideways {
+                return Err(CaseError::new(
+                    "body.free",
+                    "with a symmetry plane the body can only move in y (and take no \
+                     sideways force or moment); disable [symmetry] for x or rotation",
+                ));
+            }
+            let [kx, ky] = b.keel.unwrap_or([0.5 * tank.width, 0.0]);
+            finite("body.keel", &[kx, ky])?;
+            let half = b.half_breadth + b.layers.unwrap_or(3) as f64 * dx;
+            if kx - half < 0.0 || kx + half > tank.width || ky < 0.0 || ky > tank.height {
+                return Err(CaseError::new(
+                    "body.keel",
+                    format!(
+                        "the body (keel at ({kx}, {ky}), half-breadth {}) does not fit in the tank [0, {}] x [0, {}]",
+                        b.half_breadth, tank.width, tank.height
+                    ),
+                ));
+            }
+            if b.half_breadth < 4.0 * dx {
+                return Err(CaseError::new(
+                    "body.half_breadth",
+                    format!(
+                        "{} is under 4 particle spacings (dx = {dx})",
+                        b.half_breadth
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn check_body(b: &Body) -> Result<(), CaseError> {
+    let beta = b.deadrise_deg;
+    if !(beta.is_finite() && beta > 0.0 && beta < 90.0) {
+        return Err(CaseError::new(
+            "body.deadrise_deg",
+            format!("must lie strictly between 0 and 90 degrees, got {beta}"),
+        ));
+    }
+    positive("body.half_breadth", b.half_breadth)?;
+    non_negative("body.side_height", b.side_height)?;
+    if !(0.0..=2.0).contains(&b.probe_offset) {
+        return Err(CaseError::new(
+            "body.probe_offset",
+            format!("must lie in [0, 2] spacings, got {}", b.probe_offset),
+        ));
+    }
+    let reach = b.half_breadth / b.deadrise_deg.to_radians().cos() + b.side_height;
+    for (k, &g) in b.gauges.iter().enumerate() {
+        if !(g.is_finite() && g.abs() <= reach) {
+            return Err(CaseError::new(
+                "body.gauges",
+                format!(
+                    "gauge {k} at {g} m is off the wetted surface, which reaches {reach:.4} m \
+                     from the keel along each half (face and side)"
+                ),
+            ));
+        }
+    }
+    if !(b.wetted_fraction > 0.0 && b.wetted_fraction <= 1.0) {
+        return Err(CaseError::new(
+            "body.wetted_fraction",
+            format!("must lie in (0, 1], got {}", b.wetted_fraction),
+        ));
+    }
+    if let Some(l) = b.layers {
+        if l == 0 || l > 20 {
+            return Err(CaseError::new(
+                "body.layers",
+                format!("must lie in 1..=20, got {l}"),
+            ));
+        }
+    }
+    if b.motion != MotionKind::Free {
+        let set = b.mass.is_some()
+            || b.inertia.is_some()
+            || b.centre_of_mass.is_some()
+            || b.external_force != [0.0; 3]
+            || b.release_time != 0.0;
+        if set {
+            return Err(CaseError::new(
+                "body.motion",
+                "mass, inertia, centre_of_mass, external_force and release_time need motion = \"free\"",
+            ));
+        }
+    }
+    match b.motion {
+        MotionKind::Constant => positive("body.speed", b.speed)?,
+        MotionKind::Free => {
+            non_negative("body.speed", b.speed)?;
+            match b.mass {
+                Some(m) => positive("body.mass", m)?,
+                None => {
+                    return Err(CaseError::new(
+                        "body.mass",
+                        "is needed for motion = \"free\"",
+                    ))
+                }
+            }
+            match (b.inertia, b.free.contains(&Dof::Rotation)) {
+                (Some(i), _) => positive("body.inertia", i)?,
+                (None, true) => {
+                    return Err(CaseError::new(
+                        "body.inertia",
+                        "is needed when \"rotation\" is free",
+                    ))
+                }
+                (None, false) => {}
+            }
+            for (i, d) in b.free.iter().enumerate() {
+                if b.free[..i].contains(d) {
+                    return Err(CaseError::new(
+                        format!("body.free[{i}]"),
+                        format!("\"{}\" is listed twice", d.name()),
+                    ));
+                }
+            }
+            if let Some(c) = b.centre_of_mass {
+                finite("body.centre_of_mass", &c)?;
+            }
+            finite("body.external_force", &b.external_force)?;
+            non_negative("body.release_time", b.release_time)?;
+        }
+        MotionKind::Table => {
+            if b.velocity_table.is_empty() {
+                return Err(CaseError::new("body.velocity_table", "is empty"));
+            }
+            for (i, r) in b.velocity_table.iter().enumerate() {
+                finite(&format!("body.velocity_table[{i}]"), r)?;
+                if i > 0 && r[0] <= b.velocity_table[i - 1][0] {
+                    return Err(CaseError::new(
+                        format!("body.velocity_table[{i}]"),
+                        "times must increase",
+                    ));
+                }
+            }
+            if b.entry_speed() <= 0.0 {
+                return Err(CaseError::new(
+                    "body.velocity_table",
+                    "never moves the body downward",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
