@@ -538,3 +538,23 @@ def test_two_phase_wedge_cavity_frames_and_cavity_history(tmp_path):
     assert both.stat().st_size > png.stat().st_size  # the air's particles are drawn too
     with pytest.raises(ValueError, match="phases"):
         sph.plot.pressure_field(tmp_path / "cav", tmp_path / "x.png", phases="air")
+
+
+def test_results_show_an_html_summary_in_jupyter(short_run):
+    html = short_run._repr_html_()
+    s = short_run.summary
+    assert html.startswith("<table>") and html.endswith("</table>")
+    assert "completed" in html and f"{s['particles']:,}" in html
+    assert f"commit {sph.__commit__}" in html and "results.h5 (" in html
+    assert "<script" not in html
+
+
+def test_version_names_the_commit():
+    out = subprocess.run([sys.executable, "-m", "sph", "--version"], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == f"sph {sph.__version__} (commit {sph.__commit__})"
+    head = subprocess.run(["git", "rev-parse", "--short=10", "HEAD"], cwd=ROOT,
+                          capture_output=True, text=True)
+    if head.returncode == 0:  # a git checkout: the build is of its HEAD
+        assert sph.__commit__ == head.stdout.strip()
+    else:
+        assert sph.__commit__ == "unknown"

@@ -16,7 +16,7 @@ use std::time::Instant;
 #[derive(Parser)]
 #[command(
     name = "sph",
-    version,
+    version = sph_io::runner::LONG_VERSION,
     about = "2D weakly-compressible SPH for violent free-surface flow"
 )]
 struct Cli {

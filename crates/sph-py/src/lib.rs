@@ -649,5 +649,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(version, m)?)?;
     m.add("CaseError", m.py().get_type::<CaseError>())?;
     m.add("__version__", sph_io::runner::VERSION)?;
+    m.add("__commit__", sph_io::runner::COMMIT)?;
     Ok(())
 }

@@ -13,6 +13,15 @@ mod outputs;
 use outputs::{Outputs, TEXT_OUTPUTS};
 
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+/// The git commit the solver was built from ("unknown" outside a checkout).
+pub const COMMIT: &str = env!("SPH_COMMIT");
+/// What `sph --version` prints: the version and the commit.
+pub const LONG_VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (commit ",
+    env!("SPH_COMMIT"),
+    ")"
+);
 
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
@@ -77,6 +86,8 @@ pub struct Summary {
     pub particle_steps_per_second: f64,
     pub threads: usize,
     pub version: String,
+    /// The git commit of the build.
+    pub commit: String,
     /// Warnings about the case (see `Case::warnings`).
     pub warnings: Vec<String>,
     /// The step of the checkpoint this run continued from (`--resume`).
@@ -314,6 +325,7 @@ impl<'a> Run<'a> {
         let attributes = [
             ("program", "sph"),
             ("version", VERSION),
+            ("commit", COMMIT),
             ("case", toml_text.as_str()),
         ];
         let mut out = Outputs::open(case, &sim, &opts.out, &attributes, resumed.as_ref())?;
@@ -529,6 +541,7 @@ impl<'a> Run<'a> {
             particle_steps_per_second,
             threads,
             version: VERSION.to_string(),
+            commit: COMMIT.to_string(),
             warnings: self.warnings,
             resumed_from_step,
         };

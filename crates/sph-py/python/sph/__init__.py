@@ -39,9 +39,12 @@ __all__ = [
     "zhao1996_drop",
     "read_cp",
     "__version__",
+    "__commit__",
 ]
 
 __version__: str = _core.__version__
+#: The git commit the module was built from ("unknown" outside a checkout).
+__commit__: str = _core.__commit__
 
 
 def __dir__():
@@ -143,6 +146,50 @@ class Results:
     def __repr__(self) -> str:
         """A short description: folder and number of frames."""
         return f"Results({str(self.path)!r}, n_frames={self.n_frames})"
+
+    def _repr_html_(self) -> str:
+        """The run at a glance, for Jupyter: the scene, status, size, cost,
+        build, warnings and the files in the folder, as an HTML table."""
+        import html
+
+        def cell(v: Any) -> str:
+            return html.escape(str(v))
+
+        s = self.summary or {}
+        a = self.attrs
+        try:
+            scene = self.case_dict().get("scene", {})
+        except Exception:  # an unreadable case text still shows the rest
+            scene = {}
+        rows = []
+
+        def row(name: str, value: Any) -> None:
+            rows.append(f"<tr><th style='text-align:left'>{cell(name)}</th><td style='text-align:left'>{cell(value)}</td></tr>")
+
+        row("folder", self.path)
+        if scene.get("name"):
+            row("scene", scene["name"])
+        if scene.get("description"):
+            row("validates", scene["description"])
+        if s:
+            status = s.get("status", "?")
+            row("status", f"{status}: {s['message']}" if s.get("message") else status)
+            row("steps", f"{s.get('steps', 0):,} to t = {s.get('time', 0.0):.4g} s")
+            kinds = [(k, s.get(f"{k}_particles", 0)) for k in ("fluid", "air", "wall", "body")]
+            row("particles", f"{s.get('particles', 0):,} (" + ", ".join(f"{k} {n:,}" for k, n in kinds if n) + ")")
+            row("wall time", f"{s.get('wall_seconds', 0.0):.1f} s on {s.get('threads', '?')} threads "
+                f"({s.get('particle_steps_per_second', 0.0):.3g} particle-steps/s)")
+        else:
+            row("status", "no summary.json (still running, or killed)")
+        row("frames", self.n_frames)
+        row("resolution", f"dx = {a.get('dx', float('nan')):.4g} m, h = {a.get('h', float('nan')):.4g} m, "
+            f"c0 = {a.get('c0', float('nan')):.4g} m/s")
+        row("solver", f"{a.get('version', '?')} (commit {a.get('commit', 'unknown')})")
+        for w in s.get("warnings", []):
+            row("warning", w)
+        files = sorted(p for p in self.path.iterdir() if p.is_file() and not p.name.startswith("."))
+        row("files", ", ".join(f"{p.name} ({p.stat().st_size / 1e6:.3g} MB)" for p in files))
+        return "<table>" + "".join(rows) + "</table>"
 
     def __len__(self) -> int:
         """The number of frames."""
