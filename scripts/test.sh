@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: formatting, lints, Rust unit and validation tests, then
-# the Python module built, installed and tested. Works on a fresh machine.
+# the Python module built, installed and tested, then the documentation site
+# built and its links checked. Works on a fresh machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/env.sh
@@ -13,4 +14,6 @@ echo "rust tests done in $(( $(date +%s) - start )) s"
 # above) and installed, then its tests.
 $py -m pip install --quiet --disable-pip-version-check ./crates/sph-py
 $py -m pytest tests/python -q
+# The documentation site, built with mdBook, and every link in it.
+bash scripts/book.sh
 echo "all tests done in $(( $(date +%s) - start )) s"
