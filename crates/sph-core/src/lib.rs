@@ -14,6 +14,7 @@ pub mod diagnostics;
 pub mod eos;
 pub mod interaction;
 pub mod kernel;
+pub mod outline;
 pub mod params;
 pub mod particles;
 pub mod postprocess;
