@@ -421,11 +421,17 @@ impl<'a> Run<'a> {
         Ok(Ending::Completed)
     }
 
-    /// One solver step, shortened to land exactly on the next output time.
-    fn step(&mut self) -> Result<(), sph_core::Instability> {
+    /// The times of the next frame and the next probe sample (at most the end).
+    fn next_output_times(&self) -> (f64, f64) {
         let end = self.case.end_time();
         let t_frame = (self.plan.next_frame as f64 * self.case.frame_interval()).min(end);
         let t_probe = (self.plan.next_probe as f64 * self.case.probe_interval()).min(end);
+        (t_frame, t_probe)
+    }
+
+    /// One solver step, shortened to land exactly on the next output time.
+    fn step(&mut self) -> Result<(), sph_core::Instability> {
+        let (t_frame, t_probe) = self.next_output_times();
         let t_next = if self.out.has_body() {
             t_frame.min(t_probe)
         } else {
@@ -439,9 +445,7 @@ impl<'a> Run<'a> {
 
     /// The outputs that fall due at the time just reached.
     fn after_step(&mut self, monitor: &mut dyn Monitor) -> Result<(), RunError> {
-        let end = self.case.end_time();
-        let t_frame = (self.plan.next_frame as f64 * self.case.frame_interval()).min(end);
-        let t_probe = (self.plan.next_probe as f64 * self.case.probe_interval()).min(end);
+        let (t_frame, t_probe) = self.next_output_times();
         let sim = &self.sim;
         let at_frame = sim.time >= t_frame * (1.0 - 1e-12);
         if sim.step.is_multiple_of(self.case.series_every() as u64) || at_frame {
