@@ -5,7 +5,8 @@
 //!
 //! Refused, naming the line: non-numeric or non-finite values, fewer than
 //! three points, an edge shorter than the case allows, two edges that cross
-//! or touch (other than neighbours at their shared vertex). A last point equal
+//! or touch (other than neighbours at their shared vertex), an outline that
+//! folds straight back on itself. A last point equal
 //! to the first closes the polygon and is dropped.
 
 use crate::particles::Vec2;
@@ -134,9 +135,16 @@ impl Outline {
             }
         }
         for i in 0..n {
+            // Neighbouring edges share a vertex; they overlap beyond it only
+            // where the outline folds straight back on itself.
+            let (p, q, r) = (pts[i].1, pts[(i + 1) % n].1, pts[(i + 2) % n].1);
+            if cross(q - p, r - q) == 0.0 && (q - p).dot(&(r - q)) < 0.0 {
+                return Err(err(
+                    pts[(i + 1) % n].0,
+                    "the outline folds back on itself here (its edges overlap)",
+                ));
+            }
             for j in i + 1..n {
-                // Neighbouring edges share a vertex and nothing else (the
-                // minimum edge length rules out a fold back along itself).
                 if j == i + 1 || (i == 0 && j == n - 1) {
                     continue;
                 }
@@ -248,6 +256,10 @@ mod tests {
         // A bow tie: the edge from line 3 crosses the edge from line 1.
         let bow = e("0,0\n1,1\n1,0\n0,1\n");
         assert!(bow.message.contains("crosses itself"), "{bow}");
+        // A spike: out along y = 0 and straight back.
+        let fold = e("0,0\n2,0\n1,0\n1,1\n");
+        assert_eq!(fold.line, 2);
+        assert!(fold.message.contains("folds back"), "{fold}");
         // An edge shorter than dx.
         let short = e("0,0\n1,0\n1,0.005\n0,1\n");
         assert_eq!(short.line, 2);
