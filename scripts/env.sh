@@ -1,12 +1,35 @@
-# Sourced by the set-up scripts: puts the tools the build needs on PATH.
-# The bundled HDF5 (hdf5-metno's `static` feature) needs cmake >= 3.26; PyPI's
+# Sourced by the set-up scripts: puts the tools the build needs on PATH and
+# chooses where HDF5 comes from.
+#
+# HDF5: the system's library (Debian's libhdf5-dev, installed here with
+# apt-get where it is missing and this is root) when pkg-config finds it; then
+# every build of these scripts passes `--no-default-features` ($cargo_hdf5 for
+# cargo, MATURIN_PEP517_ARGS for pip), which skips compiling HDF5's C sources,
+# the longest step of a fresh build (the module's fresh build 137 s instead of
+# 255 s on two cores). Otherwise, or with SPH_HDF5=bundled, HDF5 is built from
+# source (hdf5-metno's `static` feature), which needs cmake >= 3.26; PyPI's
 # `cmake` package provides one. numpy, h5py and pytest serve the Python tests,
 # matplotlib the figures (and the tests that draw them), meshio the test that
 # reads results.xdmf back, nbclient, nbformat and ipykernel the test that runs
 # the example notebook.
 py=${PYTHON:-python3}
+cargo_hdf5=()
+if [ "${SPH_HDF5:-}" != bundled ]; then
+  if ! pkg-config --exists hdf5 2>/dev/null && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+    echo "installing Debian's libhdf5-dev (HDF5 for the build)"
+    { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends libhdf5-dev pkg-config; } >/dev/null 2>&1 \
+      || echo "could not install libhdf5-dev: HDF5 will be built from source"
+  fi
+  if pkg-config --exists hdf5 2>/dev/null; then
+    cargo_hdf5=(--no-default-features)
+    export MATURIN_PEP517_ARGS="--no-default-features"
+  fi
+fi
+echo "HDF5: $([ ${#cargo_hdf5[@]} -gt 0 ] && echo "the system's, $(pkg-config --modversion hdf5)" || echo "built from source")"
+# What tests/python passes to cargo if it has to build the `sph` binary itself.
+export SPH_CARGO_ARGS="${cargo_hdf5[*]}"
 need=()
-$py -c "import cmake" 2>/dev/null || need+=(cmake)
+[ ${#cargo_hdf5[@]} -gt 0 ] || $py -c "import cmake" 2>/dev/null || need+=(cmake)
 $py -c "import numpy" 2>/dev/null || need+=(numpy)
 $py -c "import h5py" 2>/dev/null || need+=(h5py)
 $py -c "import pytest" 2>/dev/null || need+=(pytest)
@@ -20,5 +43,7 @@ if [ ${#need[@]} -gt 0 ]; then
   echo "installing from PyPI: ${need[*]}"
   $py -m pip install --quiet --disable-pip-version-check "${need[@]}"
 fi
-cmake_bin=$($py -c "import cmake, os; print(os.path.join(cmake.CMAKE_BIN_DIR))")
-export PATH="$cmake_bin:$PATH"
+if $py -c "import cmake" 2>/dev/null; then
+  cmake_bin=$($py -c "import cmake, os; print(os.path.join(cmake.CMAKE_BIN_DIR))")
+  export PATH="$cmake_bin:$PATH"
+fi

@@ -17,7 +17,7 @@ fi
 out=${1:-}
 if [ -z "$out" ]; then
   out=out/paraview_check
-  [ -x target/release/sph ] || cargo build --release -p sph-cli
+  [ -x target/release/sph ] || cargo build --release -p sph-cli "${cargo_hdf5[@]}"
   target/release/sph run cases/dam_break.toml --out "$out" --overwrite \
     --set resolution.dx=0.05 --set time.end=0.2 --set output.frame_interval=0.05 >/dev/null
 fi

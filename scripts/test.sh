@@ -7,11 +7,11 @@ cd "$(dirname "$0")/.."
 source scripts/env.sh
 start=$(date +%s)
 cargo fmt --all -- --check
-cargo clippy --workspace --all-targets --locked -- -D warnings
-cargo test --workspace --locked
+cargo clippy --workspace --all-targets --locked "${cargo_hdf5[@]}" -- -D warnings
+cargo test --workspace --locked "${cargo_hdf5[@]}"
 echo "rust tests done in $(( $(date +%s) - start )) s"
-# The Python module: built with maturin (dev profile, sharing the HDF5 build
-# above) and installed, then its tests.
+# The Python module: built with maturin (dev profile and the same HDF5, so it
+# shares the build above) and installed, then its tests.
 $py -m pip install --quiet --disable-pip-version-check ./crates/sph-py
 $py -m pytest tests/python -q
 # The documentation site, built with mdBook, and every link in it.

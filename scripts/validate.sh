@@ -7,7 +7,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/env.sh
-cargo test --workspace --locked -- --ignored --nocapture
+cargo test --workspace --locked "${cargo_hdf5[@]}" -- --ignored --nocapture
 # results.xdmf in the real ParaView (installs Debian's paraview and xvfb when
 # missing; about 2 minutes the first time, a few seconds after).
 bash scripts/paraview_check.sh
+# The other way of getting HDF5: where the suite used the system's library,
+# check that the default build, HDF5 compiled from source, still builds (its
+# own target folder; a few minutes, most of it HDF5's C sources).
+if [ ${#cargo_hdf5[@]} -gt 0 ]; then
+  $py -c "import cmake" 2>/dev/null || $py -m pip install --quiet --disable-pip-version-check cmake
+  PATH="$($py -c "import cmake; print(cmake.CMAKE_BIN_DIR)"):$PATH" \
+    cargo build --locked -p sph-py -p sph-cli --target-dir target/bundled-hdf5
+  echo "the build with HDF5 from source (the default features) builds"
+fi

@@ -34,7 +34,9 @@ def cli_binary() -> Path:
         p = ROOT / "target" / profile / "sph"
         if p.is_file():
             return p
-    subprocess.run(["cargo", "build", "-p", "sph-cli"], cwd=ROOT, check=True)
+    # The HDF5 the set-up scripts chose (scripts/env.sh sets SPH_CARGO_ARGS).
+    extra = os.environ.get("SPH_CARGO_ARGS", "").split()
+    subprocess.run(["cargo", "build", "-p", "sph-cli", *extra], cwd=ROOT, check=True)
     p = ROOT / "target" / "debug" / "sph"
     assert p.is_file(), f"cargo build -p sph-cli did not produce {p}"
     return p
