@@ -8,7 +8,9 @@ source scripts/env.sh
 # One build serves both: the Python module carries the `sph` command
 # (`python -m sph`, and the console script `sph`), so HDF5 and the solver are
 # compiled once, with the profile the test suite shares.
-$py -m pip install --quiet --disable-pip-version-check ./crates/sph-py
+# --no-build-isolation: build with the maturin env.sh provides, rather than
+# one pip fetches into a throw-away environment each time.
+$py -m pip install --quiet --disable-pip-version-check --no-build-isolation ./crates/sph-py
 $py -m sph check cases/wedge.toml
 $py -m sph run cases/wedge.toml --out out/wedge --overwrite
 $py - <<'PY'

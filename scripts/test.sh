@@ -12,7 +12,9 @@ cargo test --workspace --locked "${cargo_hdf5[@]}"
 echo "rust tests done in $(( $(date +%s) - start )) s"
 # The Python module: built with maturin (dev profile and the same HDF5, so it
 # shares the build above) and installed, then its tests.
-$py -m pip install --quiet --disable-pip-version-check ./crates/sph-py
+# --no-build-isolation: build with the maturin env.sh provides, rather than
+# one pip fetches into a throw-away environment each time.
+$py -m pip install --quiet --disable-pip-version-check --no-build-isolation ./crates/sph-py
 $py -m pytest tests/python -q
 # The documentation site, built with mdBook, and every link in it.
 bash scripts/book.sh
