@@ -25,25 +25,19 @@ if [ "${SPH_HDF5:-}" != bundled ]; then
     export MATURIN_PEP517_ARGS="--no-default-features"
   fi
 fi
+[ ${#cargo_hdf5[@]} -gt 0 ] || [ "${MATURIN_PEP517_ARGS:-}" != --no-default-features ] || unset MATURIN_PEP517_ARGS
 echo "HDF5: $([ ${#cargo_hdf5[@]} -gt 0 ] && echo "the system's, $(pkg-config --modversion hdf5)" || echo "built from source")"
 # What tests/python passes to cargo if it has to build the `sph` binary itself.
 export SPH_CARGO_ARGS="${cargo_hdf5[*]}"
-need=()
-[ ${#cargo_hdf5[@]} -gt 0 ] || $py -c "import cmake" 2>/dev/null || need+=(cmake)
-$py -c "import numpy" 2>/dev/null || need+=(numpy)
-$py -c "import h5py" 2>/dev/null || need+=(h5py)
-$py -c "import pytest" 2>/dev/null || need+=(pytest)
-$py -c "import matplotlib" 2>/dev/null || need+=(matplotlib)
-$py -c "import meshio" 2>/dev/null || need+=(meshio)
-$py -c "import nbclient" 2>/dev/null || need+=(nbclient)
-$py -c "import nbformat" 2>/dev/null || need+=(nbformat)
-$py -c "import ipykernel" 2>/dev/null || need+=(ipykernel)
-$py -c "import maturin" 2>/dev/null || command -v maturin >/dev/null || need+=(maturin)
+wanted="numpy h5py pytest matplotlib meshio nbclient nbformat ipykernel maturin"
+[ ${#cargo_hdf5[@]} -gt 0 ] || wanted="cmake $wanted"
+# One interpreter asks for all of them (find_spec: found, not imported).
+read -r -a need <<< "$($py -c 'import sys, importlib.util as u; print(" ".join(m for m in sys.argv[1:] if u.find_spec(m) is None))' $wanted)"
 if [ ${#need[@]} -gt 0 ]; then
   echo "installing from PyPI: ${need[*]}"
   $py -m pip install --quiet --disable-pip-version-check "${need[@]}"
 fi
-if $py -c "import cmake" 2>/dev/null; then
-  cmake_bin=$($py -c "import cmake, os; print(os.path.join(cmake.CMAKE_BIN_DIR))")
+if [ ${#cargo_hdf5[@]} -eq 0 ]; then
+  cmake_bin=$($py -c "import cmake; print(cmake.CMAKE_BIN_DIR)")
   export PATH="$cmake_bin:$PATH"
 fi
