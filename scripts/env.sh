@@ -27,6 +27,11 @@ if [ "${SPH_HDF5:-}" != bundled ]; then
 fi
 [ ${#cargo_hdf5[@]} -gt 0 ] || [ "${MATURIN_PEP517_ARGS:-}" != --no-default-features ] || unset MATURIN_PEP517_ARGS
 echo "HDF5: $([ ${#cargo_hdf5[@]} -gt 0 ] && echo "the system's, $(pkg-config --modversion hdf5)" || echo "built from source")"
+# The scripts build for this machine's processor (AVX2/AVX-512 where it has
+# them): the step 4 to 12 % faster (scripts/compare_builds.py, docs/testing.md),
+# the same results for any thread count. A binary so built may not run on an
+# older processor; RUSTFLAGS="" (set, empty) builds for any x86-64.
+export RUSTFLAGS="${RUSTFLAGS--C target-cpu=native}"
 # What tests/python passes to cargo if it has to build the `sph` binary itself.
 export SPH_CARGO_ARGS="${cargo_hdf5[*]}"
 wanted="numpy h5py pytest matplotlib meshio nbclient nbformat ipykernel maturin"
