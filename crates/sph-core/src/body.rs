@@ -134,6 +134,10 @@ fn cross(a: Vec2, b: Vec2) -> f64 {
 }
 
 /// Outward normal of a counter-clockwise edge a -> b.
+/// How near a vertex (m) a distance along the surface counts as on it: well
+/// under any spacing, well over the round-off of summing the edges' lengths.
+const VERTEX_TOL: f64 = 1e-9;
+
 fn edge_normal(a: Vec2, b: Vec2) -> Vec2 {
     let t = (b - a).normalize();
     Vec2::new(t.y, -t.x)
@@ -287,11 +291,27 @@ impl Surface {
                 (Vec2::new(0.0, *radius) + n * *radius, n)
             }
             Surface::Polygon { ring, .. } => {
+                let n = ring.len();
+                // On a vertex (the keel, a knuckle) the normal bisects its two
+                // faces', so that a gauge there reads along neither face alone
+                // and a keel gauge stays on the symmetry line.
+                let corner = |k: usize| {
+                    let (before, at, after) = (ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]);
+                    (edge_normal(before, at) + edge_normal(at, after))
+                        .try_normalize(1e-12)
+                        .unwrap_or_else(|| edge_normal(at, after))
+                };
                 let mut s = s.rem_euclid(self.perimeter());
-                for i in 0..ring.len() {
-                    let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+                for i in 0..n {
+                    let (a, b) = (ring[i], ring[(i + 1) % n]);
                     let len = (b - a).norm();
-                    if s <= len || i + 1 == ring.len() {
+                    if i == 0 && s <= VERTEX_TOL {
+                        return (a, corner(0));
+                    }
+                    if (s - len).abs() <= VERTEX_TOL {
+                        return (b, corner((i + 1) % n));
+                    }
+                    if s <= len || i + 1 == n {
                         return (a + (b - a) * (s.min(len) / len), edge_normal(a, b));
                     }
                     s -= len;
@@ -1005,6 +1025,38 @@ mod tests {
         }
     }
 
+    /// A turning body's surface speed bound (`Body::top_speed` of a velocity
+    /// table with omega) reaches its farthest vertex from the centre of mass,
+    /// also when the section is far from centred on the keel.
+    #[test]
+    fn the_turning_radius_reaches_the_farthest_vertex() {
+        let w = wedge(30.0, 0.0);
+        let rise = 0.25 * 30f64.to_radians().tan();
+        // The triangle's centroid at 2/3 of the rise; a knuckle is farthest.
+        let knuckle = 0.25f64.hypot(rise / 3.0);
+        assert!((w.turning_radius() - knuckle).abs() < 1e-12);
+        // A right triangle with its keel at the right angle: centroid
+        // (1/3, 1/30), the far corner (1, 0) at 0.667 (half-width and height
+        // would give 0.51).
+        let t = Body {
+            shape: crate::config::Shape::Outline,
+            deadrise_deg: None,
+            half_breadth: None,
+            points: vec![[0.0, 0.0], [1.0, 0.0], [0.0, 0.1]],
+            ..wedge(30.0, 0.0)
+        };
+        let far = (2.0f64 / 3.0).hypot(1.0 / 30.0);
+        assert!(
+            (t.turning_radius() - far).abs() < 1e-12,
+            "{}",
+            t.turning_radius()
+        );
+        let mut table = t.clone();
+        table.motion = MotionKind::Table;
+        table.velocity_table = vec![vec![0.0, 0.0, -1.0, 2.0], vec![1.0, 0.0, -1.0, 2.0]];
+        assert!((table.top_speed() - (1.0 + 2.0 * far)).abs() < 1e-12);
+    }
+
     #[test]
     fn gauges_sit_at_their_distance_along_the_surface() {
         let cfg = wedge(30.0, 0.05);
@@ -1022,6 +1074,18 @@ mod tests {
         for p in &g {
             assert!((w.arc(&p.surface) - p.s).abs() < 1e-12);
         }
+        // On a vertex the normal bisects the two faces: straight down at the
+        // keel; at the knuckle, between the face's normal and the side's.
+        let g = w.gauges(&[0.0, face], 0.0);
+        assert!(g[0].surface.norm() < 1e-12);
+        assert!(
+            (g[0].normal - Vec2::new(0.0, -1.0)).norm() < 1e-12,
+            "{:?}",
+            g[0].normal
+        );
+        let knuckle = (Vec2::new(sb, -cb) + Vec2::new(1.0, 0.0)).normalize();
+        assert!((g[1].surface - Vec2::new(0.25, 0.25 * sb / cb)).norm() < 1e-12);
+        assert!((g[1].normal - knuckle).norm() < 1e-12, "{:?}", g[1].normal);
     }
 
     #[test]

@@ -394,14 +394,29 @@ impl Body {
             MotionKind::Constant => self.velocity.map_or(self.speed, |v| v[0].hypot(v[1])),
             MotionKind::Free => self.speed,
             MotionKind::Table => {
-                // A turning body's surface moves at up to |omega| times its size.
-                let [y0, y1] = self.y_extent();
-                let size = self.half_breadth().hypot(y1 - y0);
+                // A body turning about its centre of mass: its surface moves at
+                // up to |omega| times the farthest surface point's distance.
+                let size = self.turning_radius();
                 self.velocity_table
                     .iter()
                     .map(|r| r[1].hypot(r[2]) + r.get(3).map_or(0.0, |w| w.abs() * size))
                     .fold(0.0, f64::max)
             }
+        }
+    }
+
+    /// Distance from the centre of mass to the farthest point of the surface
+    /// (m): a vertex for a polygon (the farthest point of a polygon from any
+    /// point is one of its vertices).
+    pub fn turning_radius(&self) -> f64 {
+        let c = self.centre_of_mass();
+        let from_c = |p: [f64; 2]| (p[0] - c[0]).hypot(p[1] - c[1]);
+        match self.shape {
+            Shape::Circle => {
+                let r = self.radius.unwrap_or(0.0);
+                r + from_c([0.0, r])
+            }
+            _ => self.polygon().into_iter().map(from_c).fold(0.0, f64::max),
         }
     }
 
