@@ -25,8 +25,13 @@ if [ "${SPH_HDF5:-}" != bundled ]; then
     export MATURIN_PEP517_ARGS="--no-default-features"
   fi
 fi
-[ ${#cargo_hdf5[@]} -gt 0 ] || [ "${MATURIN_PEP517_ARGS:-}" != --no-default-features ] || unset MATURIN_PEP517_ARGS
-echo "HDF5: $([ ${#cargo_hdf5[@]} -gt 0 ] && echo "the system's, $(pkg-config --modversion hdf5)" || echo "built from source")"
+if [ ${#cargo_hdf5[@]} -gt 0 ]; then
+  echo "HDF5: the system's, $(pkg-config --modversion hdf5)"
+else
+  echo "HDF5: built from source"
+  # Left by an earlier sourcing of this file that chose the system's.
+  [ "${MATURIN_PEP517_ARGS:-}" != --no-default-features ] || unset MATURIN_PEP517_ARGS
+fi
 # The scripts build for this machine's processor (AVX2/AVX-512 where it has
 # them): the step 4 to 12 % faster (scripts/compare_builds.py, docs/testing.md),
 # the same results for any thread count. A binary so built may not run on an

@@ -6,8 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/env.sh
 # One build serves both: the Python module carries the `sph` command
-# (`python -m sph`, and the console script `sph`), so HDF5 and the solver are
-# compiled once, with the profile the test suite shares.
+# (`python -m sph`, and the console script `sph`), so the solver is compiled
+# once, with the profile and HDF5 the test suite shares.
 # --no-build-isolation: build with the maturin env.sh provides, rather than
 # one pip fetches into a throw-away environment each time.
 $py -m pip install --quiet --disable-pip-version-check --no-build-isolation ./crates/sph-py

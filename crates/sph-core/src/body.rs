@@ -133,11 +133,11 @@ fn cross(a: Vec2, b: Vec2) -> f64 {
     a.x * b.y - a.y * b.x
 }
 
-/// Outward normal of a counter-clockwise edge a -> b.
 /// How near a vertex (m) a distance along the surface counts as on it: well
 /// under any spacing, well over the round-off of summing the edges' lengths.
 const VERTEX_TOL: f64 = 1e-9;
 
+/// Outward normal of a counter-clockwise edge a -> b.
 fn edge_normal(a: Vec2, b: Vec2) -> Vec2 {
     let t = (b - a).normalize();
     Vec2::new(t.y, -t.x)
@@ -302,12 +302,12 @@ impl Surface {
                         .unwrap_or_else(|| edge_normal(at, after))
                 };
                 let mut s = s.rem_euclid(self.perimeter());
+                if s <= VERTEX_TOL {
+                    return (ring[0], corner(0));
+                }
                 for i in 0..n {
                     let (a, b) = (ring[i], ring[(i + 1) % n]);
                     let len = (b - a).norm();
-                    if i == 0 && s <= VERTEX_TOL {
-                        return (a, corner(0));
-                    }
                     if (s - len).abs() <= VERTEX_TOL {
                         return (b, corner((i + 1) % n));
                     }
