@@ -397,3 +397,62 @@ fn plain_terms_across_the_interface_break_it_up_and_the_run_stops() {
         "{err}"
     );
 }
+
+/// cases/gas_cylinder.toml: an air cylinder in a free square of water, its
+/// air given 2 % over the atmosphere's pressure at the start, rings at
+///     omega^2 = 2 gamma p_atm / (rho_w R^2 ln(R_c / R)),
+/// R_c = 0.5902 a the conformal radius of the square of side a (the 2D
+/// Minnaert frequency: linearised potential flow, the pressure zero at
+/// the free surface, a uniform pressure in the air). With
+/// `air.cavities = "adiabatic"` the period, from the sealed cavity's
+/// pressure's upward zero crossings over two periods, is within 5 % of it
+/// (the target; measured +0.7 %). The soft law would give the air
+/// the stiffness rho0 c0^2 of its Tait law (48 kPa here, against
+/// gamma p_atm = 14 kPa), 1.84 times the frequency.
+#[test]
+fn gas_cylinder_rings_at_the_2d_minnaert_frequency() {
+    let case = common::load("gas_cylinder.toml", &[]);
+    let mut sim = Simulation::new(&case).unwrap();
+    let air = case.air.as_ref().unwrap();
+    let (p_atm, gamma, rho_w) = (air.atmosphere, air.gamma, case.fluid.rho0);
+    let (r0, side) = (air.region[0].radius.unwrap(), case.tank().width);
+    let omega = (2.0 * gamma * p_atm / (rho_w * r0 * r0 * (0.5902 * side / r0).ln())).sqrt();
+    let period = 2.0 * std::f64::consts::PI / omega;
+    let squeeze = 1.02f64.powf(1.0 / gamma);
+    for i in 0..sim.particles.len() {
+        if sim.particles.kind[i] == Kind::Air {
+            sim.particles.rho_atm[i] = sim.particles.rho[i] / squeeze;
+        }
+    }
+    let mut crossings = Vec::new();
+    let mut last = (0.0, f64::NAN);
+    let end = case.time.end.expect("the case gives time.end");
+    while sim.time < end {
+        sim.step().unwrap();
+        let c = sim.sealed_cavities();
+        assert_eq!(c.len(), 1, "t = {}: sealed cavities {c:?}", sim.time);
+        let p = c[0].pressure;
+        if last.1 < 0.0 && p >= 0.0 {
+            // Linear interpolation to the zero.
+            crossings.push(last.0 + (sim.time - last.0) * (-last.1) / (p - last.1));
+        }
+        last = (sim.time, p);
+        if sim.step.is_multiple_of(400) {
+            println!("t {:.5} p_c {p:.2} V {:.6e}", sim.time, c[0].volume);
+        }
+    }
+    println!("crossings {crossings:?}, analytic period {period:.5} s");
+    assert!(
+        crossings.len() >= 2,
+        "fewer than two upward zero crossings: {crossings:?}"
+    );
+    let measured = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    println!(
+        "period {measured:.5} s against {period:.5} s ({:+.1} %)",
+        100.0 * (measured / period - 1.0)
+    );
+    assert!(
+        (measured / period - 1.0).abs() < 0.05,
+        "period {measured} s, analytic {period} s"
+    );
+}

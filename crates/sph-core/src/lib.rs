@@ -6,6 +6,7 @@
 #![forbid(unsafe_code)]
 
 pub mod body;
+pub mod cavities;
 pub mod cells;
 pub mod config;
 pub mod damping;

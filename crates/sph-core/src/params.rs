@@ -71,6 +71,21 @@ pub struct AirPhase {
     /// Top of the air layer (m): the air's hydrostatic reference (its free
     /// surface, at zero gauge pressure).
     pub top: f64,
+    /// The atmosphere's absolute pressure (Pa) where sealed cavities follow
+    /// the adiabatic law (`air.cavities = "adiabatic"`); None: the soft law.
+    pub adiabatic: Option<f64>,
+}
+
+impl AirPhase {
+    /// The density of air at rest under gauge pressure `p`: the adiabatic
+    /// gas law's, rho0 (1 + p / p_atm)^(1/gamma), where sealed air follows
+    /// it (so that a cavity starts in balance), else the air's Tait law's.
+    pub fn initial_density(&self, p: f64) -> f64 {
+        match self.adiabatic {
+            Some(p_atm) => self.eos.rho0 * (1.0 + p / p_atm).max(1e-6).powf(1.0 / self.eos.gamma),
+            None => self.eos.density(p),
+        }
+    }
 }
 
 /// The region fluid particles may occupy: the tank, with half the wall
@@ -265,6 +280,8 @@ impl Params {
                 background: a.background_pressure,
                 riemann: a.interface == crate::config::InterfaceForm::Riemann,
                 top: case.water_top() + a.layer,
+                adiabatic: (a.cavities == crate::config::CavityLaw::Adiabatic)
+                    .then_some(a.atmosphere),
             }),
         }
     }

@@ -54,6 +54,10 @@ pub struct Particles {
     /// Verlet scheme (`solver`); else empty.
     pub vel_prev: Vec<Vec2>,
     pub rho_prev: Vec<f64>,
+    /// The density each air particle has at the atmosphere's pressure, held
+    /// while its cavity is sealed (`cavities.rs`; the adiabatic law of sealed
+    /// air only, else empty).
+    pub rho_atm: Vec<f64>,
 }
 
 impl Particles {
@@ -91,6 +95,7 @@ impl Particles {
         self.vmean.shrink_to_fit();
         self.vel_prev.shrink_to_fit();
         self.rho_prev.shrink_to_fit();
+        self.rho_atm.shrink_to_fit();
     }
 
     /// Heap bytes held by the arrays.
@@ -107,6 +112,7 @@ impl Particles {
             + vec_bytes(&self.vmean)
             + vec_bytes(&self.vel_prev)
             + vec_bytes(&self.rho_prev)
+            + vec_bytes(&self.rho_atm)
     }
 
     pub fn count(&self, kind: Kind) -> usize {
@@ -132,6 +138,9 @@ impl Particles {
         if !self.vel_prev.is_empty() {
             gather(&mut self.vel_prev, order, &mut scratch.v0);
             gather(&mut self.rho_prev, order, &mut scratch.s0);
+        }
+        if !self.rho_atm.is_empty() {
+            gather(&mut self.rho_atm, order, &mut scratch.s0);
         }
         gather(&mut self.rho, order, &mut scratch.s0);
         gather(&mut self.mass, order, &mut scratch.s0);

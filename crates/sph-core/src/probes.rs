@@ -152,7 +152,7 @@ pub fn body_samples(sim: &Simulation, b: &RigidBody) -> Vec<Sample> {
         |f| {
             let k = pt.kind[f];
             k.is_fluid()
-                .then(|| (pt.mass[f] / pt.rho[f], prm.pressure(k, pt.rho[f])))
+                .then(|| (pt.mass[f] / pt.rho[f], sim.fluid_pressure(f)))
         },
         |x| b.height_above_surface(x),
     );
@@ -177,7 +177,6 @@ pub fn sample_pressure(sim: &Simulation, points: &[Vec2]) -> Vec<Sample> {
     let cells = sim.cells();
     let pt = &sim.particles;
     let k = &sim.params.kernel;
-    let prm = &sim.params;
     let s2 = k.support().powi(2);
     points
         .par_iter()
@@ -195,7 +194,7 @@ pub fn sample_pressure(sim: &Simulation, points: &[Vec2]) -> Vec<Sample> {
                     return;
                 }
                 let wv = k.w(r2.sqrt()) * pt.mass[f] / pt.rho[f];
-                num += prm.pressure(pt.kind[f], pt.rho[f]) * wv;
+                num += sim.fluid_pressure(f) * wv;
                 den += wv;
             });
 

@@ -69,7 +69,7 @@ pub fn build_particles(case: &Case) -> Particles {
                         }
                         None => p_h,
                     };
-                    let rho = a.eos.density(p_air);
+                    let rho = a.initial_density(p_air);
                     parts.push(Kind::Air, at, vel, rho, rho * cell_area);
                     continue;
                 }
@@ -190,7 +190,7 @@ fn build_air(case: &Case, a: &crate::params::AirPhase, parts: &mut Builder) {
                         continue;
                     }
                 }
-                let rho = a.eos.density(a.eos.rho0 * g_down * (b[3] - y));
+                let rho = a.initial_density(a.eos.rho0 * g_down * (b[3] - y));
                 parts.push(
                     Kind::Air,
                     Vec2::new(x, y),

@@ -75,6 +75,8 @@ pub struct Simulation {
     /// This rank's share of a run split between ranks (`domain`): it steps
     /// the particles `domain.own`, the rest of its arrays being the halo.
     domain: Option<Domain>,
+    /// Sealed air cavities (`air.cavities = "adiabatic"` only).
+    cavities: Option<crate::cavities::Cavities>,
 }
 
 impl Simulation {
@@ -97,6 +99,14 @@ impl Simulation {
         case.resolve()?;
         case.validate()?;
         let params = Params::from_case(&case);
+        let adiabatic = params.air.is_some_and(|a| a.adiabatic.is_some());
+        if adiabatic && comm.is_some() {
+            return Err(CaseError::new(
+                "air.cavities",
+                "\"adiabatic\" is not yet available on a run split between ranks \
+                 (the cavities are found on one process): run on one rank",
+            ));
+        }
         let particles = scene::build_particles(&case);
         let body = case
             .body
@@ -122,6 +132,8 @@ impl Simulation {
             particles.vel_prev = particles.vel.clone();
             particles.rho_prev = particles.rho.clone();
         }
+        particles.rho_atm = crate::cavities::initial_rho_atm(&params, &particles);
+        let cavities = (!particles.rho_atm.is_empty()).then(crate::cavities::Cavities::default);
         let domain = comm.map(|c| {
             let (d, own) = Domain::split(c, &particles);
             particles = own;
@@ -154,6 +166,7 @@ impl Simulation {
             body_force: Vec2::zeros(),
             body_moment: 0.0,
             domain,
+            cavities,
         };
         // Initial derivatives: the momentum pass sorts and gives |a| for the first dt.
         sim.momentum_pass();
@@ -209,19 +222,27 @@ impl Simulation {
     fn momentum_terms(&mut self) {
         let prm = &self.params;
         let pt = &mut self.particles;
+        if let Some(c) = &mut self.cavities {
+            c.update(prm, &self.cells, pt);
+        }
         let rho0 = prm.eos.rho0;
         let dbc = prm.wall_model == WallModel::Dbc;
-        // Equation of state of each particle's phase; DBC walls floor their
-        // density at rho0 (see walls.rs).
+        // Equation of state of each particle's phase (sealed air: its
+        // cavity's law); DBC walls floor their density at rho0 (see walls.rs).
+        let cav = self.cavities.as_ref();
         self.pressure
             .par_iter_mut()
             .zip(pt.rho.par_iter_mut())
             .zip(pt.kind.par_iter())
-            .for_each(|((p, rho), k)| {
+            .enumerate()
+            .for_each(|(i, ((p, rho), k))| {
                 if dbc && k.is_solid() && *rho < rho0 {
                     *rho = rho0;
                 }
-                *p = prm.pressure(*k, *rho);
+                *p = match cav {
+                    Some(c) => c.pressure(prm, i, *k, *rho),
+                    None => prm.pressure(*k, *rho),
+                };
             });
         let kin = self.body.as_ref().map_or(Default::default(), |b| b.kin);
         match prm.wall_model {
@@ -344,6 +365,9 @@ impl Simulation {
             self.body_force = b.whole(f);
             // With a symmetry plane the whole body has no moment.
             self.body_moment = if b.half { 0.0 } else { m };
+        }
+        if let Some(c) = &self.cavities {
+            c.remove_uniform_push(prm, &self.cells, pt);
         }
     }
 
@@ -886,10 +910,26 @@ impl Simulation {
     fn frame_pressure(&self, i: usize) -> f64 {
         let pt = &self.particles;
         if pt.kind[i].is_fluid() {
-            self.params.pressure(pt.kind[i], pt.rho[i])
+            self.fluid_pressure(i)
         } else {
             self.pressure[i]
         }
+    }
+
+    /// Pressure of fluid particle `i` from its current density: its
+    /// phase's law, or its sealed cavity's (`cavities.rs`).
+    pub fn fluid_pressure(&self, i: usize) -> f64 {
+        let (k, rho) = (self.particles.kind[i], self.particles.rho[i]);
+        match &self.cavities {
+            Some(c) => c.pressure(&self.params, i, k, rho),
+            None => self.params.pressure(k, rho),
+        }
+    }
+
+    /// The sealed air cavities of the last momentum pass, largest first
+    /// (`air.cavities = "adiabatic"`; else none).
+    pub fn sealed_cavities(&self) -> &[crate::cavities::Cavity] {
+        self.cavities.as_ref().map_or(&[], |c| &c.sealed)
     }
 
     /// Pressure at the body's surface probes (empty without a body).
@@ -1092,6 +1132,7 @@ impl Simulation {
         copy(&mut q.vmean, &p.vmean, &r);
         copy(&mut q.vel_prev, &p.vel_prev, &r);
         copy(&mut q.rho_prev, &p.rho_prev, &r);
+        copy(&mut q.rho_atm, &p.rho_atm, &r);
         copy(&mut s.pressure, &self.pressure, &r);
         s.share = self.domain.as_ref().map(|d| d.global_index(r.start));
         s.time = self.time;
@@ -1135,6 +1176,9 @@ impl Simulation {
             || s.particles.rho_prev.len() != self.particles.rho_prev.len()
         {
             return Err("the saved state and the case disagree on time.scheme".into());
+        }
+        if s.particles.rho_atm.len() != self.particles.rho_atm.len() {
+            return Err("the saved state and the case disagree on air.cavities".into());
         }
         for k in [Kind::Fluid, Kind::Wall, Kind::Body, Kind::Air] {
             if s.particles.count(k) != self.particles.count(k) {

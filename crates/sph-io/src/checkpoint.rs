@@ -150,6 +150,11 @@ fn write_file(path: &Path, c: &Checkpoint) -> hdf5::Result<()> {
             .with_data(p.rho_prev.as_slice())
             .create("density_prev")?;
     }
+    if !p.rho_atm.is_empty() {
+        f.new_dataset_builder()
+            .with_data(p.rho_atm.as_slice())
+            .create("density_atmosphere")?;
+    }
     for (name, v) in [
         ("density", &p.rho),
         ("mass", &p.mass),
@@ -243,6 +248,11 @@ fn read_file(path: &Path, files: &[&str]) -> hdf5::Result<Checkpoint> {
         },
         rho_prev: if members.iter().any(|m| m == "density_prev") {
             v1("density_prev")?
+        } else {
+            Vec::new()
+        },
+        rho_atm: if members.iter().any(|m| m == "density_atmosphere") {
+            v1("density_atmosphere")?
         } else {
             Vec::new()
         },

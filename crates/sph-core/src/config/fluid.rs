@@ -77,6 +77,29 @@ pub struct Air {
     /// than the water's, since air is meant to compress.
     #[serde(default = "default_air_band")]
     pub density_band: [f64; 2],
+    /// What sets the pressure of air that water or walls have sealed in:
+    /// "soft" (the air's own Tait law above, as everywhere) or "adiabatic"
+    /// (the cavity's volume under the adiabatic gas law about `atmosphere`;
+    /// `cavities.rs`).
+    #[serde(default)]
+    pub cavities: CavityLaw,
+    /// Absolute pressure (Pa) of the atmosphere, at which the air's gauge
+    /// pressure is zero: the adiabatic law of sealed cavities is about it.
+    #[serde(default = "default_atmosphere")]
+    pub atmosphere: f64,
+}
+
+/// The pressure of sealed air (`air.cavities`).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum CavityLaw {
+    /// The air's own Tait law, particle by particle: with the default sound
+    /// speed (the water's) some 70 times softer than air.
+    #[default]
+    Soft,
+    /// Each sealed cavity at the pressure its volume gives under
+    /// (p + p_atm) V^gamma = const, the air's local differences on top.
+    Adiabatic,
 }
 
 /// How a pair of particles of different phases interacts.
@@ -140,6 +163,9 @@ fn default_air_nu() -> f64 {
 }
 fn default_air_band() -> [f64; 2] {
     [0.2, 5.0]
+}
+fn default_atmosphere() -> f64 {
+    101_325.0
 }
 
 fn default_rho0() -> f64 {
@@ -217,6 +243,7 @@ impl Case {
         non_negative("air.surface_tension", a.surface_tension)?;
         non_negative("air.background_pressure", a.background_pressure)?;
         density_band("air.density_band", a.density_band)?;
+        positive("air.atmosphere", a.atmosphere)?;
         if self.physics.wall_model != WallModel::Adami {
             return Err(CaseError::new(
                 "physics.wall_model",

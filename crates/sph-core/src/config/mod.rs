@@ -195,6 +195,20 @@ impl Case {
                     .to_string(),
             );
         }
+        if let (Some(a), Some(c)) = (self.air.as_ref(), self.air_c0()) {
+            let (soft, real) = (a.rho0 * c * c, a.gamma * a.atmosphere);
+            if a.cavities == CavityLaw::Soft && soft < 0.5 * real {
+                w.push(format!(
+                    "air.cavities: \"soft\" air is {:.0} times softer than air at the \
+                     atmosphere's pressure (rho0 c0^2 = {:.0} Pa against gamma p_atm = {:.0} Pa), \
+                     so the pressure of any air the water seals in will be wrong; \
+                     \"adiabatic\" gives sealed cavities the gas law",
+                    real / soft,
+                    soft,
+                    real
+                ));
+            }
+        }
         let ratio = self.c0() / self.max_speed();
         if ratio < 10.0 {
             w.push(format!(

@@ -1,0 +1,321 @@
+//! Sealed air under the adiabatic gas law (`air.cavities = "adiabatic"`).
+//!
+//! The air's own Tait law takes the water's sound speed by default, so that
+//! the time step stays the water's, and is then some 70 times softer than
+//! air at atmospheric pressure: a sealed cavity is squeezed to about half
+//! its volume before it balances. Real air (c = 343 m/s) costs c/c_water
+//! times the steps. But a cavity much smaller than the air's acoustic
+//! wavelength (343 m/s over the cavity's own period: metres, against
+//! centimetres of cavity) has one pressure throughout, set by its volume,
+//! the homogeneous air pocket of wave-impact models (Bagnold 1939, J. Inst.
+//! Civ. Eng. 12:202; Topliss, Cooker & Peregrine 1992, ICCE 23):
+//!     (p_c + p_atm) V^gamma = (p_atm) V_atm^gamma,
+//! with V the cavity's volume and V_atm the volume its air takes at the
+//! atmosphere's pressure. So each step:
+//! - the air is cut into cavities: air particles closer than 1.5 times
+//!   their spacing sqrt(m / rho) are of one cavity (a lattice's nearest and
+//!   diagonal neighbours, but not two particles either side of one of water);
+//! - a cavity is open when one of its particles is on a free surface (its
+//!   kernel filling by every particle, sum_b V_b W_ab, below 3/4; 1 inside,
+//!   1/2 on a flat surface); open air keeps the soft law, and each particle
+//!   records the density it would have at the atmosphere's pressure,
+//!   rho_atm = rho (p_atm / (p_atm + p))^(1/gamma); so does a pocket of
+//!   fewer particles than a kernel support holds, pi (2h / dx)^2 (21 at
+//!   h = 1.3 dx): not resolved, such as an air particle mixed into the water;
+//! - a sealed cavity keeps its particles' rho_atm (its air's mass and its
+//!   state at sealing), so V_atm = sum m / rho_atm, V = sum m / rho, and
+//!   p_c = p_atm [(V_atm / V)^gamma - 1];
+//!   each of its particles takes p_c plus the soft law of its density about
+//!   the cavity's mean, rho_0 rho / rho_mean, which keeps the air's
+//!   particles in order at the soft law's (affordable) stiffness; and the
+//!   uniform p_c is taken out of its own air's acceleration
+//!   ([`Cavities::remove_uniform_push`]).
+//!
+//! At sealing p_c is the cavity's mean soft pressure, so nothing jumps; air
+//! that opens again takes the soft law again. The cavity's volume follows
+//! the continuity equation, so the water's motion sets it; its uniform
+//! pressure pushes on the water only at the interface, so the time step
+//! stays the soft air's.
+//!
+//! Deterministic for any thread count: the cut is a serial union-find in
+//! the sorted order (each cavity's root its lowest index) and the sums run
+//! in that order. A cavity is found on one process only (a split run
+//! refuses the adiabatic law).
+
+use crate::cells::CellList;
+use crate::params::Params;
+use crate::particles::{Kind, Particles};
+use rayon::prelude::*;
+
+/// The filling below which an air particle is on a free surface.
+const SURFACE_FILLING: f64 = 0.75;
+/// Air particles closer than this many spacings sqrt(m / rho) are of one cavity.
+const LINK: f64 = 1.5;
+
+/// The cavities of the last step: each air particle's sealed-cavity
+/// pressure and mean density (0: open air, which keeps the soft law).
+#[derive(Debug, Default, Clone)]
+pub struct Cavities {
+    /// Gauge pressure p_c of the particle's sealed cavity (Pa); 0 when open.
+    pub p: Vec<f64>,
+    /// Mean density M / V of the particle's sealed cavity; 0 when open.
+    pub rho_mean: Vec<f64>,
+    /// The sealed cavities of the last step, largest first.
+    pub sealed: Vec<Cavity>,
+    parent: Vec<u32>,
+    comp: Vec<u32>,
+    filling_low: Vec<bool>,
+}
+
+/// One sealed cavity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cavity {
+    /// Its air particles.
+    pub particles: usize,
+    /// Volume (m^2 per unit depth; half of it in a symmetric scene's half).
+    pub volume: f64,
+    /// The volume its air takes at the atmosphere's pressure.
+    pub volume_atm: f64,
+    /// Gauge pressure (Pa).
+    pub pressure: f64,
+    /// Volume-weighted centre of its air (m).
+    pub centre: crate::particles::Vec2,
+}
+
+/// rho_atm of a particle of open air with soft gauge pressure `p`.
+#[inline]
+pub fn rho_at_atmosphere(rho: f64, p: f64, p_atm: f64, gamma: f64) -> f64 {
+    rho * (p_atm / (p_atm + p).max(1e-6 * p_atm)).powf(1.0 / gamma)
+}
+
+/// Each air particle's rho_atm at the start of a run: rho0, the scene
+/// having made its air by the adiabatic law (`AirPhase::initial_density`).
+pub fn initial_rho_atm(prm: &Params, pt: &Particles) -> Vec<f64> {
+    match prm.air.as_ref() {
+        Some(a) if a.adiabatic.is_some() => pt
+            .kind
+            .iter()
+            .map(|k| if *k == Kind::Air { a.eos.rho0 } else { 0.0 })
+            .collect(),
+        _ => Vec::new(),
+    }
+}
+
+fn find(parent: &mut [u32], mut i: u32) -> u32 {
+    while parent[i as usize] != i {
+        let up = parent[parent[i as usize] as usize];
+        parent[i as usize] = up;
+        i = up;
+    }
+    i
+}
+
+impl Cavities {
+    /// Cut the air into cavities on the current cell list, update open air's
+    /// rho_atm in `pt` and each sealed cavity's pressure.
+    pub fn update(&mut self, prm: &Params, cells: &CellList, pt: &mut Particles) {
+        let Some(air) = prm.air.as_ref() else { return };
+        let Some(p_atm) = air.adiabatic else { return };
+        let eos = air.eos;
+        let n = pt.len();
+        let (pos, kind, mass, rho) = (&pt.pos, &pt.kind, &pt.mass, &pt.rho);
+        let kernel = prm.kernel;
+        let s2 = kernel.support().powi(2);
+        let mirror = prm.mirror.as_ref();
+        let dx2 = prm.dx * prm.dx;
+        // Free-surface air: the kernel filling by every particle (walls and
+        // the body at their lattice volume dx^2).
+        self.filling_low.resize(n, false);
+        self.filling_low
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(a, low)| {
+                *low = false;
+                if kind[a] != Kind::Air {
+                    return;
+                }
+                let mut s = 0.0;
+                cells.for_each_neighbour(pos, &pos[a], s2, mirror, |b, _, r2, _| {
+                    let v = if kind[b].is_fluid() {
+                        mass[b] / rho[b]
+                    } else {
+                        dx2
+                    };
+                    s += v * kernel.w(r2.sqrt());
+                });
+                *low = s < SURFACE_FILLING;
+            });
+        // The cut: a serial union-find in the sorted order, roots the lowest
+        // index, so the cavities do not depend on the thread count.
+        self.parent.clear();
+        self.parent.extend(0..n as u32);
+        // The link scales with the particles' own spacing, sqrt(m / rho):
+        // expanded air stays one cavity.
+        let spacing2 = |i: usize| mass[i] / rho[i];
+        for a in 0..n {
+            if kind[a] != Kind::Air {
+                continue;
+            }
+            let parent = &mut self.parent;
+            cells.for_each_neighbour(pos, &pos[a], s2, mirror, |b, _, r2, _| {
+                if b == a
+                    || kind[b] != Kind::Air
+                    || r2 >= LINK * LINK * spacing2(a).max(spacing2(b))
+                {
+                    return;
+                }
+                let (ra, rb) = (find(parent, a as u32), find(parent, b as u32));
+                if ra != rb {
+                    let (lo, hi) = (ra.min(rb), ra.max(rb));
+                    parent[hi as usize] = lo;
+                }
+            });
+        }
+        // Each cavity's sums, in index order.
+        struct Sum {
+            open: bool,
+            v: f64,
+            v_atm: f64,
+            m: f64,
+            count: usize,
+            xv: crate::particles::Vec2,
+        }
+        self.comp.clear();
+        self.comp.resize(n, u32::MAX);
+        let mut sums: Vec<Sum> = Vec::new();
+        for a in 0..n {
+            if kind[a] != Kind::Air {
+                continue;
+            }
+            let r = find(&mut self.parent, a as u32) as usize;
+            if self.comp[r] == u32::MAX {
+                self.comp[r] = sums.len() as u32;
+                sums.push(Sum {
+                    open: false,
+                    v: 0.0,
+                    v_atm: 0.0,
+                    m: 0.0,
+                    count: 0,
+                    xv: crate::particles::Vec2::zeros(),
+                });
+            }
+            let c = self.comp[r];
+            self.comp[a] = c;
+            let s = &mut sums[c as usize];
+            s.open |= self.filling_low[a];
+            s.v += mass[a] / rho[a];
+            s.xv += pos[a] * (mass[a] / rho[a]);
+            s.v_atm += mass[a] / pt.rho_atm[a];
+            s.m += mass[a];
+            s.count += 1;
+        }
+        let gamma = eos.gamma;
+        // A pocket of fewer particles than a kernel support holds is not
+        // resolved (an air particle the water has mixed in, say): it keeps
+        // the soft law, as the air of an unresolved bubble would.
+        let resolved =
+            (std::f64::consts::PI * (kernel.support() / prm.dx).powi(2)).floor() as usize;
+        for s in sums.iter_mut() {
+            s.open |= s.count < resolved;
+        }
+        let law: Vec<(f64, f64)> = sums
+            .iter()
+            .map(|s| {
+                if s.open {
+                    (0.0, 0.0)
+                } else {
+                    (p_atm * ((s.v_atm / s.v).powf(gamma) - 1.0), s.m / s.v)
+                }
+            })
+            .collect();
+        self.sealed = sums
+            .iter()
+            .zip(&law)
+            .filter(|(s, _)| !s.open)
+            .map(|(s, l)| Cavity {
+                particles: s.count,
+                volume: s.v,
+                volume_atm: s.v_atm,
+                pressure: l.0,
+                centre: s.xv / s.v,
+            })
+            .collect();
+        self.sealed.sort_by(|x, y| {
+            y.particles
+                .cmp(&x.particles)
+                .then(x.volume.total_cmp(&y.volume))
+        });
+        self.p.resize(n, 0.0);
+        self.rho_mean.resize(n, 0.0);
+        let comp = &self.comp;
+        self.p
+            .par_iter_mut()
+            .zip(self.rho_mean.par_iter_mut())
+            .zip(pt.rho_atm.par_iter_mut())
+            .enumerate()
+            .for_each(|(a, ((p, rm), ra))| {
+                if kind[a] != Kind::Air {
+                    (*p, *rm) = (0.0, 0.0);
+                    return;
+                }
+                (*p, *rm) = law[comp[a] as usize];
+                if *rm == 0.0 {
+                    *ra = rho_at_atmosphere(rho[a], eos.pressure(rho[a]), p_atm, gamma);
+                }
+            });
+    }
+
+    /// Pressure of fluid particle `i` of kind `k` at density `rho`: a sealed
+    /// cavity's p_c and the soft law about its mean, else the phase's law.
+    #[inline]
+    pub fn pressure(&self, prm: &Params, i: usize, k: Kind, rho: f64) -> f64 {
+        match (k, prm.air.as_ref()) {
+            (Kind::Air, Some(a)) if self.rho_mean.get(i).is_some_and(|&r| r > 0.0) => {
+                a.eos.pressure(rho * a.eos.rho0 / self.rho_mean[i]) + self.p[i] + a.background
+            }
+            _ => prm.pressure(k, rho),
+        }
+    }
+
+    /// Take the uniform part of each sealed cavity's pressure out of its own
+    /// air's acceleration. The pressure term is
+    ///     dv_a/dt = -(1 / rho_a) sum_b V_b (p_a + p_b) grad_a W_ab,
+    /// and p -> p - p_c changes it by (2 p_c / rho_a) sum_b V_b grad_a W_ab,
+    /// the kernel's zeroth-order error, which vanishes for a full, ordered
+    /// support and is otherwise a push of p_c / rho_a per unit of disorder:
+    /// with the air's density a thousandth of the water's, kilopascals of
+    /// cavity pressure drive the air against the walls. So the air moves
+    /// with its pressure's differences only, as it would in a compact
+    /// cavity; the water beside it still feels the whole pressure (the
+    /// pairs' reaction is not changed, so momentum is conserved to that
+    /// zeroth-order error).
+    pub fn remove_uniform_push(&self, prm: &Params, cells: &CellList, pt: &mut Particles) {
+        if self.sealed.is_empty() {
+            return;
+        }
+        let kernel = prm.kernel;
+        let s2 = kernel.support().powi(2);
+        let mirror = prm.mirror.as_ref();
+        let (pos, mass, rho, kind) = (&pt.pos, &pt.mass, &pt.rho, &pt.kind);
+        pt.acc.par_iter_mut().enumerate().for_each(|(a, acc)| {
+            if kind[a] != Kind::Air || self.rho_mean[a] == 0.0 {
+                return;
+            }
+            let mut s = crate::particles::Vec2::zeros();
+            cells.for_each_neighbour(pos, &pos[a], s2, mirror, |b, r_ab, r2, _| {
+                s += r_ab * (kernel.f(r2.sqrt()) * mass[b] / rho[b]);
+            });
+            *acc += s * (2.0 * self.p[a] / rho[a]);
+        });
+    }
+
+    /// Heap bytes held.
+    pub fn heap_bytes(&self) -> usize {
+        use crate::particles::vec_bytes;
+        vec_bytes(&self.p)
+            + vec_bytes(&self.rho_mean)
+            + vec_bytes(&self.parent)
+            + vec_bytes(&self.comp)
+            + vec_bytes(&self.filling_low)
+    }
+}
