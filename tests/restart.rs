@@ -225,6 +225,27 @@ fn a_resumed_run_with_riemann_terms_and_shifting_is_bit_identical() {
     stop_and_resume("restart_wedge_riemann_verlet", &case, 53);
 }
 
+/// Sealed air under the adiabatic law carries each air particle's density
+/// at the atmosphere's pressure (held while sealed) in the checkpoint.
+#[test]
+fn a_resumed_run_with_sealed_adiabatic_air_is_bit_identical() {
+    let small = [
+        "resolution.dx=0.005",
+        "time.end=0.002",
+        "output.frame_interval=0.0005",
+    ];
+    let case = short("gas_cylinder.toml", &small, &[]);
+    stop_and_resume("restart_gas_cylinder", &case, 101);
+    // The atmosphere's own air, marked once at the start, stays marked.
+    let small = [
+        "resolution.dx=0.05",
+        "time.end=0.05",
+        "air.cavities=adiabatic",
+    ];
+    let case = short("air_water_tank.toml", &small, &[]);
+    stop_and_resume("restart_air_tank_adiabatic", &case, 31);
+}
+
 #[test]
 fn a_resumed_free_drop_is_bit_identical() {
     let case = short("wedge_drop.toml", &FREE_DROP, &[]);

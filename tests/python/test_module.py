@@ -622,3 +622,21 @@ def test_a_cylinder_reads_back_along_its_arc_and_plots(tmp_path):
     for name, fig in [("outline.png", sph.plot.body_outline), ("cp_arc.png", sph.plot.cp_arc),
                       ("cs.png", sph.plot.slamming_coefficient)]:
         assert fig(out, out / name).stat().st_size > 1000, name
+
+
+def test_sealed_cavities_are_written_and_read(tmp_path):
+    # The air cylinder of cases/gas_cylinder.toml, sealed from the start:
+    # cavities.csv has one cavity every series row, at the atmosphere's
+    # pressure to within the start's acoustic ringing; the soft law writes none.
+    small = {"resolution.dx": 0.005, "time.end": 0.002}
+    out = tmp_path / "adiabatic"
+    sph.run(CASES / "gas_cylinder.toml", out, overrides=small)
+    c = sph.Results(out).cavities
+    assert c is not None and len(c["t"]) > 5
+    assert (c["sealed"] == 1).all()
+    assert (c["particles"] == c["particles"][0]).all() and c["particles"][0] > 21
+    assert np.all(np.abs(c["pressure"]) < 100.0), c["pressure"]
+    assert np.allclose(c["x"], 0.1, atol=1e-3) and np.allclose(c["y"], 0.1, atol=1e-3)
+    soft = tmp_path / "soft"
+    sph.run(CASES / "gas_cylinder.toml", soft, overrides={**small, "air.cavities": "soft"})
+    assert sph.Results(soft).cavities is None

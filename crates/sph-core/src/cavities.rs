@@ -15,9 +15,13 @@
 //! - the air is cut into cavities: air particles closer than 1.5 times
 //!   their spacing sqrt(m / rho) are of one cavity (a lattice's nearest and
 //!   diagonal neighbours, but not two particles either side of one of water);
-//! - a cavity is open when one of its particles is on a free surface (its
-//!   kernel filling by every particle, sum_b V_b W_ab, below 3/4; 1 inside,
-//!   1/2 on a flat surface); open air keeps the soft law, and each particle
+//! - a cavity is open when it holds air of the atmosphere: the air
+//!   particles on a free surface at the start (their kernel filling by
+//!   every particle, sum_b V_b W_ab, below 3/4; 1 inside, 1/2 on a flat
+//!   surface), which stay on the air's free edge. (Tested step by step, the
+//!   filling flags voids in a ringing cavity, 0.68 to 0.75, and misses the
+//!   surface of expanded air, whose particles' volumes m / rho have grown.)
+//!   Open air keeps the soft law, and each particle
 //!   records the density it would have at the atmosphere's pressure,
 //!   rho_atm = rho (p_atm / (p_atm + p))^(1/gamma); so does a pocket of
 //!   fewer particles than a kernel support holds, pi (2h / dx)^2 (21 at
@@ -47,7 +51,8 @@ use crate::params::Params;
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
-/// The filling below which an air particle is on a free surface.
+/// The filling below which an air particle of the scene as built is on a
+/// free surface.
 const SURFACE_FILLING: f64 = 0.75;
 /// Air particles closer than this many spacings sqrt(m / rho) are of one cavity.
 const LINK: f64 = 1.5;
@@ -64,7 +69,8 @@ pub struct Cavities {
     pub sealed: Vec<Cavity>,
     parent: Vec<u32>,
     comp: Vec<u32>,
-    filling_low: Vec<bool>,
+    /// Whether the atmosphere's particles have been marked (the first call).
+    anchored: bool,
 }
 
 /// One sealed cavity.
@@ -123,28 +129,34 @@ impl Cavities {
         let s2 = kernel.support().powi(2);
         let mirror = prm.mirror.as_ref();
         let dx2 = prm.dx * prm.dx;
-        // Free-surface air: the kernel filling by every particle (walls and
-        // the body at their lattice volume dx^2).
-        self.filling_low.resize(n, false);
-        self.filling_low
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(a, low)| {
-                *low = false;
-                if kind[a] != Kind::Air {
-                    return;
-                }
-                let mut s = 0.0;
-                cells.for_each_neighbour(pos, &pos[a], s2, mirror, |b, _, r2, _| {
-                    let v = if kind[b].is_fluid() {
-                        mass[b] / rho[b]
-                    } else {
-                        dx2
-                    };
-                    s += v * kernel.w(r2.sqrt());
-                });
-                *low = s < SURFACE_FILLING;
-            });
+        // The atmosphere's air, once, on the scene as built: the particles on
+        // a free surface, marked by a negative rho_atm (carried by the sort
+        // and the checkpoint with it).
+        if !self.anchored {
+            self.anchored = true;
+            let surface: Vec<bool> = (0..n)
+                .into_par_iter()
+                .map(|a| {
+                    if kind[a] != Kind::Air {
+                        return false;
+                    }
+                    let mut s = 0.0;
+                    cells.for_each_neighbour(pos, &pos[a], s2, mirror, |b, _, r2, _| {
+                        let v = if kind[b].is_fluid() {
+                            mass[b] / rho[b]
+                        } else {
+                            dx2
+                        };
+                        s += v * kernel.w(r2.sqrt());
+                    });
+                    s < SURFACE_FILLING
+                })
+                .collect();
+            for (r, _) in pt.rho_atm.iter_mut().zip(&surface).filter(|(_, s)| **s) {
+                *r = -r.abs();
+            }
+        }
+        let rho_atm = &pt.rho_atm;
         // The cut: a serial union-find in the sorted order, roots the lowest
         // index, so the cavities do not depend on the thread count.
         self.parent.clear();
@@ -202,10 +214,10 @@ impl Cavities {
             let c = self.comp[r];
             self.comp[a] = c;
             let s = &mut sums[c as usize];
-            s.open |= self.filling_low[a];
+            s.open |= rho_atm[a] < 0.0;
             s.v += mass[a] / rho[a];
             s.xv += pos[a] * (mass[a] / rho[a]);
-            s.v_atm += mass[a] / pt.rho_atm[a];
+            s.v_atm += mass[a] / rho_atm[a].abs();
             s.m += mass[a];
             s.count += 1;
         }
@@ -260,7 +272,8 @@ impl Cavities {
                 }
                 (*p, *rm) = law[comp[a] as usize];
                 if *rm == 0.0 {
-                    *ra = rho_at_atmosphere(rho[a], eos.pressure(rho[a]), p_atm, gamma);
+                    let r = rho_at_atmosphere(rho[a], eos.pressure(rho[a]), p_atm, gamma);
+                    *ra = if *ra < 0.0 { -r } else { r };
                 }
             });
     }
@@ -316,6 +329,5 @@ impl Cavities {
             + vec_bytes(&self.rho_mean)
             + vec_bytes(&self.parent)
             + vec_bytes(&self.comp)
-            + vec_bytes(&self.filling_low)
     }
 }

@@ -77,9 +77,10 @@ pub struct AirPhase {
 }
 
 impl AirPhase {
-    /// The density of air at rest under gauge pressure `p`: the adiabatic
-    /// gas law's, rho0 (1 + p / p_atm)^(1/gamma), where sealed air follows
-    /// it (so that a cavity starts in balance), else the air's Tait law's.
+    /// The density of a bubble's air at rest under the water's gauge
+    /// pressure `p`: the adiabatic gas law's, rho0 (1 + p / p_atm)^(1/gamma),
+    /// where sealed air follows it (so that the bubble starts in balance),
+    /// else the air's Tait law's.
     pub fn initial_density(&self, p: f64) -> f64 {
         match self.adiabatic {
             Some(p_atm) => self.eos.rho0 * (1.0 + p / p_atm).max(1e-6).powf(1.0 / self.eos.gamma),

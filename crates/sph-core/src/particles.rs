@@ -55,8 +55,8 @@ pub struct Particles {
     pub vel_prev: Vec<Vec2>,
     pub rho_prev: Vec<f64>,
     /// The density each air particle has at the atmosphere's pressure, held
-    /// while its cavity is sealed (`cavities.rs`; the adiabatic law of sealed
-    /// air only, else empty).
+    /// while its cavity is sealed, negative for the atmosphere's own air
+    /// (`cavities.rs`; the adiabatic law of sealed air only, else empty).
     pub rho_atm: Vec<f64>,
 }
 

@@ -190,7 +190,9 @@ fn build_air(case: &Case, a: &crate::params::AirPhase, parts: &mut Builder) {
                         continue;
                     }
                 }
-                let rho = a.initial_density(a.eos.rho0 * g_down * (b[3] - y));
+                // The air's own law even where sealed air takes the gas law: its
+                // weight is a few pascals, where the two agree.
+                let rho = a.eos.density(a.eos.rho0 * g_down * (b[3] - y));
                 parts.push(
                     Kind::Air,
                     Vec2::new(x, y),

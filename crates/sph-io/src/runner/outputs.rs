@@ -1,5 +1,5 @@
 //! The files of an output folder that grow during a run: results.h5 and its
-//! XDMF index, body.csv, cp.csv, gauges.csv and probes.csv. `Outputs` opens
+//! XDMF index, body.csv, cp.csv, gauges.csv, probes.csv and cavities.csv. `Outputs` opens
 //! them (fresh, or cut back to a checkpoint) and says where they stand.
 
 use super::{werr, RunError};
@@ -11,8 +11,14 @@ use sph_core::{Case, Frame, Simulation};
 use std::path::{Path, PathBuf};
 
 /// The text outputs a checkpoint records the size of (truncated back on resume).
-pub(super) const TEXT_OUTPUTS: [&str; 5] =
-    ["body.csv", "cp.csv", "cs.csv", "probes.csv", "gauges.csv"];
+pub(super) const TEXT_OUTPUTS: [&str; 6] = [
+    "body.csv",
+    "cp.csv",
+    "cs.csv",
+    "probes.csv",
+    "gauges.csv",
+    "cavities.csv",
+];
 
 /// What the outputs read off the solver at a series row: the body's probes
 /// (for their force), its gauges and the points of `output.probes`. Taken on
@@ -56,6 +62,8 @@ pub(super) struct Outputs {
     pub h5: H5Writer,
     body: Option<BodyOutput>,
     points: Option<PointProbes>,
+    /// cavities.csv (`air.cavities = "adiabatic"`).
+    cavities: Option<std::io::BufWriter<std::fs::File>>,
     /// The frames written so far, as results.xdmf lists them.
     pub index: Vec<XdmfFrame>,
 }
@@ -108,6 +116,15 @@ impl Outputs {
         };
         let points =
             PointProbes::create(dir, &case.output.probes, sizes).map_err(|e| werr(dir, e))?;
+        let adiabatic = sim.params.air.is_some_and(|a| a.adiabatic.is_some());
+        let cavities = if adiabatic {
+            Some(
+                text_output(dir, "cavities.csv", CAVITIES_HEADER, sizes)
+                    .map_err(|e| werr(dir, e))?,
+            )
+        } else {
+            None
+        };
         let index = resumed.map_or(Vec::new(), |ck| {
             ck.schedule
                 .frame_times
@@ -127,6 +144,7 @@ impl Outputs {
             h5,
             body,
             points,
+            cavities,
             index,
         })
     }
@@ -156,6 +174,9 @@ impl Outputs {
         if let Some(p) = &mut self.points {
             p.sample(sim.time, &r.points)
                 .map_err(|e| werr(&self.dir, e))?;
+        }
+        if let Some(f) = &mut self.cavities {
+            cavity_row(f, sim).map_err(|e| werr(&self.dir, e))?;
         }
         Ok(())
     }
@@ -187,6 +208,10 @@ impl Outputs {
         }
         if let Some(p) = self.points.as_mut() {
             p.flush().map_err(|e| werr(&self.dir, e))?;
+        }
+        if let Some(f) = self.cavities.as_mut() {
+            use std::io::Write;
+            f.flush().map_err(|e| werr(&self.dir, e))?;
         }
         Ok(())
     }
@@ -417,6 +442,31 @@ impl BodyOutput {
             f.flush().map_err(|e| e.to_string())?;
         }
         self.csv.flush().map_err(|e| e.to_string())
+    }
+}
+
+/// cavities.csv: every series row, the number of sealed air cavities and the
+/// largest one's particles, volume, volume at the atmosphere's pressure (m^2;
+/// a half domain's half), gauge pressure (Pa) and centre (m); empty fields
+/// when none is sealed.
+const CAVITIES_HEADER: &str = "t,sealed,particles,volume,volume_atm,pressure,x,y";
+
+fn cavity_row(f: &mut impl std::io::Write, sim: &Simulation) -> std::io::Result<()> {
+    let c = sim.sealed_cavities();
+    match c.first() {
+        Some(b) => writeln!(
+            f,
+            "{:.9e},{},{},{:.9e},{:.9e},{:.9e},{:.6e},{:.6e}",
+            sim.time,
+            c.len(),
+            b.particles,
+            b.volume,
+            b.volume_atm,
+            b.pressure,
+            b.centre.x,
+            b.centre.y
+        ),
+        None => writeln!(f, "{:.9e},0,,,,,,", sim.time),
     }
 }
 

@@ -418,6 +418,20 @@ class Results:
         d = np.genfromtxt(p, delimiter=",", names=True, ndmin=1)
         return {name: np.atleast_1d(d[name]) for name in d.dtype.names}
 
+    @property
+    def cavities(self) -> Optional[Dict[str, np.ndarray]]:
+        """The sealed air cavities from cavities.csv (``air.cavities =
+        "adiabatic"``), every series row: ``t``, ``sealed`` (how many) and
+        the largest one's ``particles``, ``volume`` and ``volume_atm`` (m^2,
+        the latter at the atmosphere's pressure; a half domain's half),
+        ``pressure`` (gauge, Pa) and centre ``x``, ``y`` (m), NaN where none
+        is sealed; None when the run wrote no cavities.csv."""
+        p = self.path / "cavities.csv"
+        if not p.exists():
+            return None
+        d = np.genfromtxt(p, delimiter=",", names=True, ndmin=1)
+        return {name: np.atleast_1d(d[name]) for name in d.dtype.names}
+
     def probe_forces(self) -> np.ndarray:
         """Force of the probe pressures on the modelled body part at each probe
         sample, (samples, 2) in N/m (integrated in Rust)."""
