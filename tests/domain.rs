@@ -27,6 +27,7 @@ struct End {
     probes: Vec<Sample>,
     gauges: Vec<Sample>,
     clumped: (usize, Vec<Offender>),
+    cavities: Vec<sph_core::cavities::Cavity>,
 }
 
 /// Every collective read-out, in the same order on every rank.
@@ -43,6 +44,7 @@ fn end_of(sim: &Simulation) -> End {
         gauges: sim.gauge_samples(),
         // A separation that finds neighbours (0.5 dx finds none in a calm run).
         clumped: sim.clumped(1.1 * sim.params.dx),
+        cavities: sim.sealed_cavities().to_vec(),
     }
 }
 
@@ -163,6 +165,24 @@ fn wedge_drop_split_is_bit_identical() {
 fn two_phase_split_is_bit_identical() {
     let case = common::load("air_water_tank.toml", &["resolution.dx=0.02"]);
     same_bits("air-water tank", &case, 100);
+}
+
+/// Sealed air under the adiabatic law: the cavities are cut on every rank's
+/// air gathered together, so a bubble spread over the ranks (the gas
+/// cylinder) and the atmosphere's air of a layer beside a body on the
+/// symmetry plane (the wedge's cavity case) step as in one process.
+#[test]
+fn adiabatic_cavities_split_is_bit_identical() {
+    let case = common::load("gas_cylinder.toml", &["resolution.dx=0.005"]);
+    assert_eq!(
+        one_process(&case, 1).cavities.len(),
+        1,
+        "the bubble is sealed"
+    );
+    same_bits("gas cylinder", &case, 150);
+    let set = ["resolution.dx=0.01", "air.cavities=adiabatic"];
+    let case = common::load("wedge_cavity.toml", &set);
+    same_bits("wedge cavity, adiabatic", &case, 150);
 }
 
 #[test]

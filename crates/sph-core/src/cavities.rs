@@ -43,8 +43,8 @@
 //!
 //! Deterministic for any thread count: the cut is a serial union-find in
 //! the sorted order (each cavity's root its lowest index) and the sums run
-//! in that order. A cavity is found on one process only (a split run
-//! refuses the adiabatic law).
+//! in that order; a split run gathers every rank's air to every rank for
+//! the cut, so it finds the cavities one process finds.
 
 use crate::cells::CellList;
 use crate::params::Params;
@@ -117,24 +117,34 @@ fn find(parent: &mut [u32], mut i: u32) -> u32 {
 }
 
 impl Cavities {
-    /// Cut the air into cavities on the current cell list, update open air's
-    /// rho_atm in `pt` and each sealed cavity's pressure.
-    pub fn update(&mut self, prm: &Params, cells: &CellList, pt: &mut Particles) {
+    /// Cut the air into cavities, update open air's rho_atm in `pt` and
+    /// each sealed cavity's pressure. The cut is made on every rank's own
+    /// air together (`domain`: each rank gathers all of it, in the sorted
+    /// order), so a split run finds what one process finds, bit for bit.
+    pub fn update(
+        &mut self,
+        prm: &Params,
+        cells: &CellList,
+        pt: &mut Particles,
+        domain: Option<&crate::domain::Domain>,
+    ) {
         let Some(air) = prm.air.as_ref() else { return };
         let Some(p_atm) = air.adiabatic else { return };
         let eos = air.eos;
         let n = pt.len();
-        let (pos, kind, mass, rho) = (&pt.pos, &pt.kind, &pt.mass, &pt.rho);
+        let own = domain.map_or(0..n, |d| d.own.clone());
         let kernel = prm.kernel;
         let s2 = kernel.support().powi(2);
         let mirror = prm.mirror.as_ref();
-        let dx2 = prm.dx * prm.dx;
         // The atmosphere's air, once, on the scene as built: the particles on
         // a free surface, marked by a negative rho_atm (carried by the sort
         // and the checkpoint with it).
         if !self.anchored {
             self.anchored = true;
-            let surface: Vec<bool> = (0..n)
+            let (pos, kind, mass, rho) = (&pt.pos, &pt.kind, &pt.mass, &pt.rho);
+            let dx2 = prm.dx * prm.dx;
+            let surface: Vec<bool> = own
+                .clone()
                 .into_par_iter()
                 .map(|a| {
                     if kind[a] != Kind::Air {
@@ -152,38 +162,99 @@ impl Cavities {
                     s < SURFACE_FILLING
                 })
                 .collect();
-            for (r, _) in pt.rho_atm.iter_mut().zip(&surface).filter(|(_, s)| **s) {
-                *r = -r.abs();
+            for (k, low) in surface.iter().enumerate() {
+                if *low {
+                    let r = &mut pt.rho_atm[own.start + k];
+                    *r = -r.abs();
+                }
             }
         }
-        let rho_atm = &pt.rho_atm;
-        // The cut: a serial union-find in the sorted order, roots the lowest
-        // index, so the cavities do not depend on the thread count.
+        let (pos, kind, mass, rho) = (&pt.pos, &pt.kind, &pt.mass, &pt.rho);
+        // Every rank's own air, in the sorted order: id, x, y, m, rho, rho_atm.
+        let mut mine = Vec::new();
+        for a in own.clone().filter(|&a| kind[a] == Kind::Air) {
+            mine.extend_from_slice(&pt.id[a].to_le_bytes());
+            for x in [pos[a].x, pos[a].y, mass[a], rho[a], pt.rho_atm[a]] {
+                mine.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        let all = match domain {
+            Some(d) => d.all_gather(mine).concat(),
+            None => mine,
+        };
+        const REC: usize = 4 + 5 * 8;
+        let g = all.len() / REC;
+        let f = |k: usize, j: usize| {
+            let o = k * REC + 4 + 8 * j;
+            f64::from_le_bytes(all[o..o + 8].try_into().expect("8 bytes"))
+        };
+        let id_of = |k: usize| u32::from_le_bytes(all[k * REC..k * REC + 4].try_into().expect("4"));
+        let at = |k: usize| crate::particles::Vec2::new(f(k, 0), f(k, 1));
+        let (gm, grho, gatm) = (|k| f(k, 2), |k| f(k, 3), |k| f(k, 4));
+        // The cut: a union-find over the air in the sorted order, roots the
+        // lowest index, on a grid of the kernel's support (with the mirror
+        // images of a symmetric scene): the partition and its numbering do
+        // not depend on the search's order, nor on the thread or rank count.
+        // Air particles closer than 1.5 times their spacing sqrt(m / rho),
+        // and within the kernel's support, are of one cavity.
+        let support = kernel.support();
+        let cell = |x: &crate::particles::Vec2| {
+            (
+                (x.x / support).floor() as i64,
+                (x.y / support).floor() as i64,
+            )
+        };
+        let mut order: Vec<(i64, i64, u32)> = (0..g)
+            .map(|k| {
+                let c = cell(&at(k));
+                (c.0, c.1, k as u32)
+            })
+            .collect();
+        order.sort_unstable();
+        let run = |c: (i64, i64)| {
+            let lo = order.partition_point(|e| (e.0, e.1) < c);
+            let hi = order.partition_point(|e| (e.0, e.1) <= c);
+            &order[lo..hi]
+        };
         self.parent.clear();
-        self.parent.extend(0..n as u32);
-        // The link scales with the particles' own spacing, sqrt(m / rho):
-        // expanded air stays one cavity.
-        let spacing2 = |i: usize| mass[i] / rho[i];
-        for a in 0..n {
-            if kind[a] != Kind::Air {
-                continue;
+        self.parent.extend(0..g as u32);
+        let spacing2 = |k: usize| gm(k) / grho(k);
+        for k in 0..g {
+            let x = at(k);
+            let images: &[bool] = if mirror.is_some() {
+                &[false, true]
+            } else {
+                &[false]
+            };
+            for &img in images {
+                let xs = match (img, mirror) {
+                    (true, Some(m)) => crate::particles::Vec2::new(2.0 * m.x0 - x.x, x.y),
+                    _ => x,
+                };
+                let c = cell(&xs);
+                for dy in -1..=1 {
+                    for dx in -1..=1 {
+                        for e in run((c.0 + dx, c.1 + dy)) {
+                            let j = e.2 as usize;
+                            if j == k && !img {
+                                continue;
+                            }
+                            let r2 = (at(j) - xs).norm_squared();
+                            if r2 >= s2 || r2 >= LINK * LINK * spacing2(k).max(spacing2(j)) {
+                                continue;
+                            }
+                            let parent = &mut self.parent;
+                            let (ra, rb) = (find(parent, k as u32), find(parent, j as u32));
+                            if ra != rb {
+                                let (lo, hi) = (ra.min(rb), ra.max(rb));
+                                parent[hi as usize] = lo;
+                            }
+                        }
+                    }
+                }
             }
-            let parent = &mut self.parent;
-            cells.for_each_neighbour(pos, &pos[a], s2, mirror, |b, _, r2, _| {
-                if b == a
-                    || kind[b] != Kind::Air
-                    || r2 >= LINK * LINK * spacing2(a).max(spacing2(b))
-                {
-                    return;
-                }
-                let (ra, rb) = (find(parent, a as u32), find(parent, b as u32));
-                if ra != rb {
-                    let (lo, hi) = (ra.min(rb), ra.max(rb));
-                    parent[hi as usize] = lo;
-                }
-            });
         }
-        // Each cavity's sums, in index order.
+        // Each cavity's sums, in the sorted order.
         struct Sum {
             open: bool,
             v: f64,
@@ -193,13 +264,10 @@ impl Cavities {
             xv: crate::particles::Vec2,
         }
         self.comp.clear();
-        self.comp.resize(n, u32::MAX);
+        self.comp.resize(g, u32::MAX);
         let mut sums: Vec<Sum> = Vec::new();
-        for a in 0..n {
-            if kind[a] != Kind::Air {
-                continue;
-            }
-            let r = find(&mut self.parent, a as u32) as usize;
+        for k in 0..g {
+            let r = find(&mut self.parent, k as u32) as usize;
             if self.comp[r] == u32::MAX {
                 self.comp[r] = sums.len() as u32;
                 sums.push(Sum {
@@ -212,21 +280,21 @@ impl Cavities {
                 });
             }
             let c = self.comp[r];
-            self.comp[a] = c;
+            self.comp[k] = c;
             let s = &mut sums[c as usize];
-            s.open |= rho_atm[a] < 0.0;
-            s.v += mass[a] / rho[a];
-            s.xv += pos[a] * (mass[a] / rho[a]);
-            s.v_atm += mass[a] / rho_atm[a].abs();
-            s.m += mass[a];
+            let v = gm(k) / grho(k);
+            s.open |= gatm(k) < 0.0;
+            s.v += v;
+            s.xv += at(k) * v;
+            s.v_atm += gm(k) / gatm(k).abs();
+            s.m += gm(k);
             s.count += 1;
         }
         let gamma = eos.gamma;
         // A pocket of fewer particles than a kernel support holds is not
         // resolved (an air particle the water has mixed in, say): it keeps
         // the soft law, as the air of an unresolved bubble would.
-        let resolved =
-            (std::f64::consts::PI * (kernel.support() / prm.dx).powi(2)).floor() as usize;
+        let resolved = (std::f64::consts::PI * (support / prm.dx).powi(2)).floor() as usize;
         for s in sums.iter_mut() {
             s.open |= s.count < resolved;
         }
@@ -257,20 +325,26 @@ impl Cavities {
                 .cmp(&x.particles)
                 .then(x.volume.total_cmp(&y.volume))
         });
+        // Back to the local particles (own and halo) by id.
+        let mut by_id: Vec<(u32, u32)> = (0..g).map(|k| (id_of(k), self.comp[k])).collect();
+        by_id.sort_unstable();
         self.p.resize(n, 0.0);
         self.rho_mean.resize(n, 0.0);
-        let comp = &self.comp;
+        let id = &pt.id;
         self.p
             .par_iter_mut()
             .zip(self.rho_mean.par_iter_mut())
             .zip(pt.rho_atm.par_iter_mut())
             .enumerate()
             .for_each(|(a, ((p, rm), ra))| {
+                (*p, *rm) = (0.0, 0.0);
                 if kind[a] != Kind::Air {
-                    (*p, *rm) = (0.0, 0.0);
                     return;
                 }
-                (*p, *rm) = law[comp[a] as usize];
+                let Ok(k) = by_id.binary_search_by_key(&id[a], |e| e.0) else {
+                    return;
+                };
+                (*p, *rm) = law[by_id[k].1 as usize];
                 if *rm == 0.0 {
                     let r = rho_at_atmosphere(rho[a], eos.pressure(rho[a]), p_atm, gamma);
                     *ra = if *ra < 0.0 { -r } else { r };

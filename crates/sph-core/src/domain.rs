@@ -192,6 +192,9 @@ pub struct Domain {
     /// particles).
     has_vmean: bool,
     has_prev: bool,
+    /// Whether they carry the air's density at the atmosphere's pressure
+    /// (`cavities`).
+    has_atm: bool,
     /// Global sorted index of local particle 0.
     first: usize,
     /// The local particles this rank owns; the others are halo copies.
@@ -221,6 +224,7 @@ impl Domain {
             sent: Default::default(),
             has_vmean: !all.vmean.is_empty(),
             has_prev: !all.vel_prev.is_empty(),
+            has_atm: !all.rho_atm.is_empty(),
             first: r.start,
             own: 0..own.len(),
             owned: Vec::new(),
@@ -400,7 +404,7 @@ impl Domain {
     }
 
     fn record_len(&self) -> usize {
-        // key, pos, vel, rho, mass, kind, id, acc, drho, xsph, [vmean], [vel_prev, rho_prev]
+        // key, pos, vel, rho, mass, kind, id, acc, drho, xsph, [vmean], [vel_prev, rho_prev], [rho_atm]
         8 + 16
             + 16
             + 8
@@ -412,6 +416,7 @@ impl Domain {
             + 16
             + if self.has_vmean { 16 } else { 0 }
             + if self.has_prev { 24 } else { 0 }
+            + if self.has_atm { 8 } else { 0 }
     }
 
     fn put(&self, w: &mut Wire, pt: &Particles, i: usize, key: u64) {
@@ -431,6 +436,9 @@ impl Domain {
         if self.has_prev {
             w.vec2(&pt.vel_prev[i]);
             w.f64(pt.rho_prev[i]);
+        }
+        if self.has_atm {
+            w.f64(pt.rho_atm[i]);
         }
     }
 
@@ -452,6 +460,9 @@ impl Domain {
             to.vel_prev.push(from.vel_prev[i]);
             to.rho_prev.push(from.rho_prev[i]);
         }
+        if self.has_atm {
+            to.rho_atm.push(from.rho_atm[i]);
+        }
     }
 
     fn take(&self, pt: &mut Particles, b: &[u8]) {
@@ -471,6 +482,9 @@ impl Domain {
         if self.has_prev {
             pt.vel_prev.push(r.vec2());
             pt.rho_prev.push(r.f64());
+        }
+        if self.has_atm {
+            pt.rho_atm.push(r.f64());
         }
     }
 
@@ -549,6 +563,9 @@ impl Domain {
                 }
                 if s.particles.vel_prev.is_empty() == self.has_prev {
                     return Err("the saved state and the case disagree on time.scheme".into());
+                }
+                if s.particles.rho_atm.is_empty() == self.has_atm {
+                    return Err("the saved state and the case disagree on air.cavities".into());
                 }
                 let mine: [usize; 4] = std::array::from_fn(|k| {
                     now.kind[self.own.clone()]
@@ -870,6 +887,12 @@ impl Domain {
         (verdict, most)
     }
 
+    /// Every rank's bytes to every rank, by rank (rank order is the sorted
+    /// order).
+    pub fn all_gather(&self, bytes: Vec<u8>) -> Vec<Vec<u8>> {
+        self.exchange(vec![bytes; self.size()])
+    }
+
     /// Gather every rank's values of its own particles to rank 0, by rank
     /// (rank order is the sorted order); other ranks get nothing back.
     pub fn gather_to_root(&self, bytes: Vec<u8>) -> Vec<Vec<u8>> {
@@ -952,7 +975,8 @@ fn keep(pt: &mut Particles, r: Range<usize>) {
     keep_range(&mut pt.xsph, r.clone());
     keep_range(&mut pt.vmean, r.clone());
     keep_range(&mut pt.vel_prev, r.clone());
-    keep_range(&mut pt.rho_prev, r);
+    keep_range(&mut pt.rho_prev, r.clone());
+    keep_range(&mut pt.rho_atm, r);
 }
 
 /// Keep the entries `r` of a per-particle array (unless it is empty).

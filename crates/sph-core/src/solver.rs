@@ -99,14 +99,6 @@ impl Simulation {
         case.resolve()?;
         case.validate()?;
         let params = Params::from_case(&case);
-        let adiabatic = params.air.is_some_and(|a| a.adiabatic.is_some());
-        if adiabatic && comm.is_some() {
-            return Err(CaseError::new(
-                "air.cavities",
-                "\"adiabatic\" is not yet available on a run split between ranks \
-                 (the cavities are found on one process): run on one rank",
-            ));
-        }
         let particles = scene::build_particles(&case);
         let body = case
             .body
@@ -223,7 +215,7 @@ impl Simulation {
         let prm = &self.params;
         let pt = &mut self.particles;
         if let Some(c) = &mut self.cavities {
-            c.update(prm, &self.cells, pt);
+            c.update(prm, &self.cells, pt, self.domain.as_ref());
         }
         let rho0 = prm.eos.rho0;
         let dbc = prm.wall_model == WallModel::Dbc;
