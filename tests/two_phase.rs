@@ -456,3 +456,33 @@ fn gas_cylinder_rings_at_the_2d_minnaert_frequency() {
         "period {measured} s, analytic {period} s"
     );
 }
+
+/// Open air keeps the soft law: in the air-water tank (an open layer, its
+/// top a free surface) `air.cavities = "adiabatic"` finds no sealed cavity at
+/// any step and the run is bit for bit the soft law's. (With the atmosphere's
+/// air marked below a filling of 3/4, the layer's top row, which fills 0.79
+/// to 0.84, was missed: the whole layer read as one sealed cavity, 354 Pa
+/// over the atmosphere at the start, and air went under the interface.)
+#[test]
+fn open_air_keeps_the_soft_law() {
+    let run = |law: &str| {
+        let set = ["resolution.dx=0.02", &format!("air.cavities={law}")];
+        let case = common::load("air_water_tank.toml", &set);
+        let mut sim = Simulation::new(&case).unwrap();
+        while sim.time < 0.2 {
+            sim.step().unwrap();
+            assert!(
+                sim.sealed_cavities().is_empty(),
+                "t = {}: {:?}",
+                sim.time,
+                sim.sealed_cavities()
+            );
+        }
+        let f = sim.frame();
+        (f.pos, f.rho, f.p)
+    };
+    assert!(
+        run("soft") == run("adiabatic"),
+        "the law changed an open tank"
+    );
+}

@@ -17,8 +17,9 @@
 //!   diagonal neighbours, but not two particles either side of one of water);
 //! - a cavity is open when it holds air of the atmosphere: the air
 //!   particles on a free surface at the start (their kernel filling by
-//!   every particle, sum_b V_b W_ab, below 3/4; 1 inside, 1/2 on a flat
-//!   surface), which stay on the air's free edge. (Tested step by step, the
+//!   every particle, sum_b V_b W_ab, below 0.9, away from walls and bodies;
+//!   1 inside, about 0.8 in the row under a flat surface), which stay on
+//!   the air's free edge. (Tested step by step, the
 //!   filling flags voids in a ringing cavity, 0.68 to 0.75, and misses the
 //!   surface of expanded air, whose particles' volumes m / rho have grown.)
 //!   Open air keeps the soft law, and each particle
@@ -52,8 +53,12 @@ use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
 /// The filling below which an air particle of the scene as built is on a
-/// free surface.
-const SURFACE_FILLING: f64 = 0.75;
+/// free surface: on its lattice the row under a flat surface fills 0.79 to
+/// 0.84 at h = 1.3 dx, the next 1.006 (the air tank); a corner less. Air
+/// within the support of a wall or body particle is not counted: a body's
+/// layers need not fill the support (the wedge's hollow inside leaves the
+/// air on its face at 0.76 to 0.91).
+const SURFACE_FILLING: f64 = 0.9;
 /// Air particles closer than this many spacings sqrt(m / rho) are of one cavity.
 const LINK: f64 = 1.5;
 
@@ -150,16 +155,17 @@ impl Cavities {
                     if kind[a] != Kind::Air {
                         return false;
                     }
-                    let mut s = 0.0;
+                    let (mut s, mut solid) = (0.0, false);
                     cells.for_each_neighbour(pos, &pos[a], s2, mirror, |b, _, r2, _| {
                         let v = if kind[b].is_fluid() {
                             mass[b] / rho[b]
                         } else {
+                            solid = true;
                             dx2
                         };
                         s += v * kernel.w(r2.sqrt());
                     });
-                    s < SURFACE_FILLING
+                    s < SURFACE_FILLING && !solid
                 })
                 .collect();
             for (k, low) in surface.iter().enumerate() {
@@ -184,13 +190,27 @@ impl Cavities {
         };
         const REC: usize = 4 + 5 * 8;
         let g = all.len() / REC;
-        let f = |k: usize, j: usize| {
-            let o = k * REC + 4 + 8 * j;
-            f64::from_le_bytes(all[o..o + 8].try_into().expect("8 bytes"))
-        };
-        let id_of = |k: usize| u32::from_le_bytes(all[k * REC..k * REC + 4].try_into().expect("4"));
-        let at = |k: usize| crate::particles::Vec2::new(f(k, 0), f(k, 1));
-        let (gm, grho, gatm) = (|k| f(k, 2), |k| f(k, 3), |k| f(k, 4));
+        let recs: Vec<(u32, crate::particles::Vec2, [f64; 3])> = all
+            .chunks_exact(REC)
+            .map(|b| {
+                let f = |j: usize| {
+                    f64::from_le_bytes(b[4 + 8 * j..12 + 8 * j].try_into().expect("8 bytes"))
+                };
+                let id = u32::from_le_bytes(b[..4].try_into().expect("4 bytes"));
+                (
+                    id,
+                    crate::particles::Vec2::new(f(0), f(1)),
+                    [f(2), f(3), f(4)],
+                )
+            })
+            .collect();
+        let id_of = |k: usize| recs[k].0;
+        let at = |k: usize| recs[k].1;
+        let (gm, grho, gatm) = (
+            |k: usize| recs[k].2[0],
+            |k: usize| recs[k].2[1],
+            |k: usize| recs[k].2[2],
+        );
         // The cut: a union-find over the air in the sorted order, roots the
         // lowest index, on a grid of the kernel's support (with the mirror
         // images of a symmetric scene): the partition and its numbering do
