@@ -51,6 +51,7 @@ use crate::cells::CellList;
 use crate::params::Params;
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// The filling below which an air particle of the scene as built is on a
 /// free surface: on its lattice the row under a flat surface fills 0.79 to
@@ -121,6 +122,161 @@ fn find(parent: &mut [u32], mut i: u32) -> u32 {
     i
 }
 
+/// One air particle of the cut, gathered from its rank.
+struct AirParticle {
+    id: u32,
+    x: crate::particles::Vec2,
+    m: f64,
+    rho: f64,
+    /// rho_atm, negative for the atmosphere's air.
+    atm: f64,
+}
+
+/// Mark the atmosphere's air, once, on the scene as built: the particles on
+/// a free surface, by a negative rho_atm (carried by the sort and the
+/// checkpoint with it).
+fn mark_atmosphere(prm: &Params, cells: &CellList, pt: &mut Particles, own: Range<usize>) {
+    let kernel = prm.kernel;
+    let s2 = kernel.support().powi(2);
+    let mirror = prm.mirror.as_ref();
+    let (pos, kind, mass, rho) = (&pt.pos, &pt.kind, &pt.mass, &pt.rho);
+    let dx2 = prm.dx * prm.dx;
+    let surface: Vec<bool> = own
+        .clone()
+        .into_par_iter()
+        .map(|a| {
+            if kind[a] != Kind::Air {
+                return false;
+            }
+            let (mut s, mut solid) = (0.0, false);
+            cells.for_each_neighbour(pos, &pos[a], s2, mirror, |b, _, r2, _| {
+                let v = if kind[b].is_fluid() {
+                    mass[b] / rho[b]
+                } else {
+                    solid = true;
+                    dx2
+                };
+                s += v * kernel.w(r2.sqrt());
+            });
+            s < SURFACE_FILLING && !solid
+        })
+        .collect();
+    for (k, low) in surface.iter().enumerate() {
+        if *low {
+            let r = &mut pt.rho_atm[own.start + k];
+            *r = -r.abs();
+        }
+    }
+}
+
+/// Every rank's own air, in the sorted order (one process: its own).
+fn gather_air(
+    pt: &Particles,
+    own: Range<usize>,
+    domain: Option<&crate::domain::Domain>,
+) -> Vec<AirParticle> {
+    const REC: usize = 4 + 5 * 8;
+    let mut mine = Vec::new();
+    for a in own.filter(|&a| pt.kind[a] == Kind::Air) {
+        mine.extend_from_slice(&pt.id[a].to_le_bytes());
+        for x in [
+            pt.pos[a].x,
+            pt.pos[a].y,
+            pt.mass[a],
+            pt.rho[a],
+            pt.rho_atm[a],
+        ] {
+            mine.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    let all = match domain {
+        Some(d) => d.all_gather(mine).concat(),
+        None => mine,
+    };
+    all.chunks_exact(REC)
+        .map(|b| {
+            let f = |j: usize| {
+                f64::from_le_bytes(b[4 + 8 * j..12 + 8 * j].try_into().expect("8 bytes"))
+            };
+            AirParticle {
+                id: u32::from_le_bytes(b[..4].try_into().expect("4 bytes")),
+                x: crate::particles::Vec2::new(f(0), f(1)),
+                m: f(2),
+                rho: f(3),
+                atm: f(4),
+            }
+        })
+        .collect()
+}
+
+/// The cut: a union-find over the air in the sorted order, roots the lowest
+/// index, on a grid of the kernel's support (with the mirror images of a
+/// symmetric scene): the partition and its numbering do not depend on the
+/// search's order, nor on the thread or rank count. Air particles closer
+/// than 1.5 times their spacing sqrt(m / rho), and within the kernel's
+/// support, are of one cavity.
+fn link(prm: &Params, air: &[AirParticle], parent: &mut Vec<u32>) {
+    let g = air.len();
+    let support = prm.kernel.support();
+    let s2 = support * support;
+    let mirror = prm.mirror.as_ref();
+    let cell = |x: &crate::particles::Vec2| {
+        (
+            (x.x / support).floor() as i64,
+            (x.y / support).floor() as i64,
+        )
+    };
+    let mut order: Vec<(i64, i64, u32)> = (0..g)
+        .map(|k| {
+            let c = cell(&air[k].x);
+            (c.0, c.1, k as u32)
+        })
+        .collect();
+    order.sort_unstable();
+    let run = |c: (i64, i64)| {
+        let lo = order.partition_point(|e| (e.0, e.1) < c);
+        let hi = order.partition_point(|e| (e.0, e.1) <= c);
+        &order[lo..hi]
+    };
+    parent.clear();
+    parent.extend(0..g as u32);
+    let spacing2 = |k: usize| air[k].m / air[k].rho;
+    let images: &[bool] = if mirror.is_some() {
+        &[false, true]
+    } else {
+        &[false]
+    };
+    for k in 0..g {
+        let x = air[k].x;
+        for &img in images {
+            let xs = match (img, mirror) {
+                (true, Some(m)) => crate::particles::Vec2::new(2.0 * m.x0 - x.x, x.y),
+                _ => x,
+            };
+            let c = cell(&xs);
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    for e in run((c.0 + dx, c.1 + dy)) {
+                        let j = e.2 as usize;
+                        if j == k && !img {
+                            continue;
+                        }
+                        let r2 = (air[j].x - xs).norm_squared();
+                        if r2 >= s2 || r2 >= LINK * LINK * spacing2(k).max(spacing2(j)) {
+                            continue;
+                        }
+                        let (ra, rb) = (find(parent, k as u32), find(parent, j as u32));
+                        if ra != rb {
+                            let (lo, hi) = (ra.min(rb), ra.max(rb));
+                            parent[hi as usize] = lo;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
 impl Cavities {
     /// Cut the air into cavities, update open air's rho_atm in `pt` and
     /// each sealed cavity's pressure. The cut is made on every rank's own
@@ -139,141 +295,22 @@ impl Cavities {
         let n = pt.len();
         let own = domain.map_or(0..n, |d| d.own.clone());
         let kernel = prm.kernel;
-        let s2 = kernel.support().powi(2);
-        let mirror = prm.mirror.as_ref();
-        // The atmosphere's air, once, on the scene as built: the particles on
-        // a free surface, marked by a negative rho_atm (carried by the sort
-        // and the checkpoint with it).
         if !self.anchored {
             self.anchored = true;
-            let (pos, kind, mass, rho) = (&pt.pos, &pt.kind, &pt.mass, &pt.rho);
-            let dx2 = prm.dx * prm.dx;
-            let surface: Vec<bool> = own
-                .clone()
-                .into_par_iter()
-                .map(|a| {
-                    if kind[a] != Kind::Air {
-                        return false;
-                    }
-                    let (mut s, mut solid) = (0.0, false);
-                    cells.for_each_neighbour(pos, &pos[a], s2, mirror, |b, _, r2, _| {
-                        let v = if kind[b].is_fluid() {
-                            mass[b] / rho[b]
-                        } else {
-                            solid = true;
-                            dx2
-                        };
-                        s += v * kernel.w(r2.sqrt());
-                    });
-                    s < SURFACE_FILLING && !solid
-                })
-                .collect();
-            for (k, low) in surface.iter().enumerate() {
-                if *low {
-                    let r = &mut pt.rho_atm[own.start + k];
-                    *r = -r.abs();
-                }
-            }
+            mark_atmosphere(prm, cells, pt, own.clone());
         }
-        let (pos, kind, mass, rho) = (&pt.pos, &pt.kind, &pt.mass, &pt.rho);
-        // Every rank's own air, in the sorted order: id, x, y, m, rho, rho_atm.
-        let mut mine = Vec::new();
-        for a in own.clone().filter(|&a| kind[a] == Kind::Air) {
-            mine.extend_from_slice(&pt.id[a].to_le_bytes());
-            for x in [pos[a].x, pos[a].y, mass[a], rho[a], pt.rho_atm[a]] {
-                mine.extend_from_slice(&x.to_le_bytes());
-            }
-        }
-        let all = match domain {
-            Some(d) => d.all_gather(mine).concat(),
-            None => mine,
-        };
-        const REC: usize = 4 + 5 * 8;
-        let g = all.len() / REC;
-        let recs: Vec<(u32, crate::particles::Vec2, [f64; 3])> = all
-            .chunks_exact(REC)
-            .map(|b| {
-                let f = |j: usize| {
-                    f64::from_le_bytes(b[4 + 8 * j..12 + 8 * j].try_into().expect("8 bytes"))
-                };
-                let id = u32::from_le_bytes(b[..4].try_into().expect("4 bytes"));
-                (
-                    id,
-                    crate::particles::Vec2::new(f(0), f(1)),
-                    [f(2), f(3), f(4)],
-                )
-            })
-            .collect();
-        let id_of = |k: usize| recs[k].0;
-        let at = |k: usize| recs[k].1;
-        let (gm, grho, gatm) = (
-            |k: usize| recs[k].2[0],
-            |k: usize| recs[k].2[1],
-            |k: usize| recs[k].2[2],
+        let all = gather_air(pt, own, domain);
+        let g = all.len();
+        link(prm, &all, &mut self.parent);
+        let (at, gm, grho, gatm) = (
+            |k: usize| all[k].x,
+            |k: usize| all[k].m,
+            |k: usize| all[k].rho,
+            |k: usize| all[k].atm,
         );
-        // The cut: a union-find over the air in the sorted order, roots the
-        // lowest index, on a grid of the kernel's support (with the mirror
-        // images of a symmetric scene): the partition and its numbering do
-        // not depend on the search's order, nor on the thread or rank count.
-        // Air particles closer than 1.5 times their spacing sqrt(m / rho),
-        // and within the kernel's support, are of one cavity.
         let support = kernel.support();
-        let cell = |x: &crate::particles::Vec2| {
-            (
-                (x.x / support).floor() as i64,
-                (x.y / support).floor() as i64,
-            )
-        };
-        let mut order: Vec<(i64, i64, u32)> = (0..g)
-            .map(|k| {
-                let c = cell(&at(k));
-                (c.0, c.1, k as u32)
-            })
-            .collect();
-        order.sort_unstable();
-        let run = |c: (i64, i64)| {
-            let lo = order.partition_point(|e| (e.0, e.1) < c);
-            let hi = order.partition_point(|e| (e.0, e.1) <= c);
-            &order[lo..hi]
-        };
-        self.parent.clear();
-        self.parent.extend(0..g as u32);
-        let spacing2 = |k: usize| gm(k) / grho(k);
-        for k in 0..g {
-            let x = at(k);
-            let images: &[bool] = if mirror.is_some() {
-                &[false, true]
-            } else {
-                &[false]
-            };
-            for &img in images {
-                let xs = match (img, mirror) {
-                    (true, Some(m)) => crate::particles::Vec2::new(2.0 * m.x0 - x.x, x.y),
-                    _ => x,
-                };
-                let c = cell(&xs);
-                for dy in -1..=1 {
-                    for dx in -1..=1 {
-                        for e in run((c.0 + dx, c.1 + dy)) {
-                            let j = e.2 as usize;
-                            if j == k && !img {
-                                continue;
-                            }
-                            let r2 = (at(j) - xs).norm_squared();
-                            if r2 >= s2 || r2 >= LINK * LINK * spacing2(k).max(spacing2(j)) {
-                                continue;
-                            }
-                            let parent = &mut self.parent;
-                            let (ra, rb) = (find(parent, k as u32), find(parent, j as u32));
-                            if ra != rb {
-                                let (lo, hi) = (ra.min(rb), ra.max(rb));
-                                parent[hi as usize] = lo;
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        let kind = &pt.kind;
+        let rho = &pt.rho;
         // Each cavity's sums, in the sorted order.
         struct Sum {
             open: bool,
@@ -346,7 +383,7 @@ impl Cavities {
                 .then(x.volume.total_cmp(&y.volume))
         });
         // Back to the local particles (own and halo) by id.
-        let mut by_id: Vec<(u32, u32)> = (0..g).map(|k| (id_of(k), self.comp[k])).collect();
+        let mut by_id: Vec<(u32, u32)> = (0..g).map(|k| (all[k].id, self.comp[k])).collect();
         by_id.sort_unstable();
         self.p.resize(n, 0.0);
         self.rho_mean.resize(n, 0.0);
