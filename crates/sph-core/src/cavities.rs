@@ -277,6 +277,19 @@ fn link(prm: &Params, air: &[AirParticle], parent: &mut Vec<u32>) {
     }
 }
 
+/// Pressure of particle `i` of kind `k` at density `rho`: a sealed
+/// cavity's p_c and the soft law about its mean, else the phase's law
+/// (`cavities` None: no adiabatic law in the run).
+#[inline]
+pub fn pressure(cavities: Option<&Cavities>, prm: &Params, i: usize, k: Kind, rho: f64) -> f64 {
+    match (cavities, k, prm.air.as_ref()) {
+        (Some(c), Kind::Air, Some(a)) if c.rho_mean.get(i).is_some_and(|&r| r > 0.0) => {
+            a.eos.pressure(rho * a.eos.rho0 / c.rho_mean[i]) + c.p[i] + a.background
+        }
+        _ => prm.pressure(k, rho),
+    }
+}
+
 impl Cavities {
     /// Cut the air into cavities, update open air's rho_atm in `pt` and
     /// each sealed cavity's pressure. The cut is made on every rank's own
@@ -302,12 +315,6 @@ impl Cavities {
         let all = gather_air(pt, own, domain);
         let g = all.len();
         link(prm, &all, &mut self.parent);
-        let (at, gm, grho, gatm) = (
-            |k: usize| all[k].x,
-            |k: usize| all[k].m,
-            |k: usize| all[k].rho,
-            |k: usize| all[k].atm,
-        );
         let support = kernel.support();
         let kind = &pt.kind;
         let rho = &pt.rho;
@@ -323,7 +330,7 @@ impl Cavities {
         self.comp.clear();
         self.comp.resize(g, u32::MAX);
         let mut sums: Vec<Sum> = Vec::new();
-        for k in 0..g {
+        for (k, q) in all.iter().enumerate() {
             let r = find(&mut self.parent, k as u32) as usize;
             if self.comp[r] == u32::MAX {
                 self.comp[r] = sums.len() as u32;
@@ -339,12 +346,12 @@ impl Cavities {
             let c = self.comp[r];
             self.comp[k] = c;
             let s = &mut sums[c as usize];
-            let v = gm(k) / grho(k);
-            s.open |= gatm(k) < 0.0;
+            let v = q.m / q.rho;
+            s.open |= q.atm < 0.0;
             s.v += v;
-            s.xv += at(k) * v;
-            s.v_atm += gm(k) / gatm(k).abs();
-            s.m += gm(k);
+            s.xv += q.x * v;
+            s.v_atm += q.m / q.atm.abs();
+            s.m += q.m;
             s.count += 1;
         }
         let gamma = eos.gamma;
@@ -407,18 +414,6 @@ impl Cavities {
                     *ra = if *ra < 0.0 { -r } else { r };
                 }
             });
-    }
-
-    /// Pressure of fluid particle `i` of kind `k` at density `rho`: a sealed
-    /// cavity's p_c and the soft law about its mean, else the phase's law.
-    #[inline]
-    pub fn pressure(&self, prm: &Params, i: usize, k: Kind, rho: f64) -> f64 {
-        match (k, prm.air.as_ref()) {
-            (Kind::Air, Some(a)) if self.rho_mean.get(i).is_some_and(|&r| r > 0.0) => {
-                a.eos.pressure(rho * a.eos.rho0 / self.rho_mean[i]) + self.p[i] + a.background
-            }
-            _ => prm.pressure(k, rho),
-        }
     }
 
     /// Take the uniform part of each sealed cavity's pressure out of its own

@@ -221,7 +221,16 @@ pub fn bytes_per_particle(case: &Case) -> usize {
     use crate::config::{RelaxTo, Scheme};
     let mean = case.damping.iter().any(|z| z.relax_to == RelaxTo::Mean);
     let verlet = case.time.scheme == Scheme::Verlet;
-    BYTES_PER_PARTICLE + if mean { 16 } else { 0 } + if verlet { 24 } else { 0 }
+    // Sealed air's law: each particle's rho_atm, its cavity's p_c and mean
+    // density (`cavities.rs`; the cut's own arrays are per air particle).
+    let adiabatic = case
+        .air
+        .as_ref()
+        .is_some_and(|a| a.enabled && a.cavities == crate::config::CavityLaw::Adiabatic);
+    BYTES_PER_PARTICLE
+        + if mean { 16 } else { 0 }
+        + if verlet { 24 } else { 0 }
+        + if adiabatic { 24 } else { 0 }
 }
 
 /// Pressure and velocity perturbation of an initial Gaussian pulse at a point.
@@ -264,5 +273,15 @@ mod tests {
                 "{scheme:?}: measured {per:.0} B, estimate {est} B"
             );
         }
+        // Sealed air's law adds its arrays (cases/gas_cylinder.toml).
+        let text = include_str!("../../../cases/gas_cylinder.toml");
+        let case: crate::Case = toml::from_str(text).unwrap();
+        let sim = crate::Simulation::new(&case).unwrap();
+        let per = sim.heap_bytes() as f64 / sim.particles.len() as f64;
+        let est = super::bytes_per_particle(&case) as f64;
+        assert!(
+            (per / est - 1.0).abs() < 0.1,
+            "adiabatic air: measured {per:.0} B, estimate {est} B"
+        );
     }
 }

@@ -231,10 +231,7 @@ impl Simulation {
                 if dbc && k.is_solid() && *rho < rho0 {
                     *rho = rho0;
                 }
-                *p = match cav {
-                    Some(c) => c.pressure(prm, i, *k, *rho),
-                    None => prm.pressure(*k, *rho),
-                };
+                *p = crate::cavities::pressure(cav, prm, i, *k, *rho);
             });
         let kin = self.body.as_ref().map_or(Default::default(), |b| b.kin);
         match prm.wall_model {
@@ -912,10 +909,7 @@ impl Simulation {
     /// phase's law, or its sealed cavity's (`cavities.rs`).
     pub fn fluid_pressure(&self, i: usize) -> f64 {
         let (k, rho) = (self.particles.kind[i], self.particles.rho[i]);
-        match &self.cavities {
-            Some(c) => c.pressure(&self.params, i, k, rho),
-            None => self.params.pressure(k, rho),
-        }
+        crate::cavities::pressure(self.cavities.as_ref(), &self.params, i, k, rho)
     }
 
     /// The sealed air cavities of the last momentum pass, largest first
@@ -1065,6 +1059,7 @@ impl Simulation {
             + b(&self.grad_rho)
             + b(&self.shift)
             + b(&self.shift_sums)
+            + self.cavities.as_ref().map_or(0, |c| c.heap_bytes())
     }
 }
 
