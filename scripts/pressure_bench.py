@@ -54,6 +54,9 @@ VARIANTS = {
     "shifting_taylor": {**CLASSIC, "physics.shifting": "fickian", "physics.shifting_correction": "taylor"},
     "riemann_shifting_taylor": {**RIEMANN, "physics.shifting": "fickian", "physics.shifting_correction": "taylor"},
 }
+# Each of them in the symplectic scheme's one-pass form (issue 29), the same
+# integrator with one neighbour loop a step: "classic_fused", ...
+VARIANTS.update({f"{k}_fused": {**v, "time.scheme": "symplectic_fused"} for k, v in list(VARIANTS.items())})
 CLASSIC_DIFFUSION = {"cases/wedge.toml": "molteni", "cases/wedge_drop.toml": "fourtakas"}
 SIM_PEAK = {30.0: (6.93, 0.4243)}
 
@@ -74,6 +77,9 @@ args = parser.parse_args()
 def variant(name, case):
     """The overrides of a variant on a case (the classic diffusion is the case's own)."""
     ov = dict(VARIANTS[name])
+    if ov.get("physics.shifting", "none") == "none":
+        # (the drop case corrects its shifted densities)
+        ov["physics.shifting_correction"] = "none"
     if ov["physics.riemann"] == "false":
         ov["physics.density_diffusion"] = CLASSIC_DIFFUSION[case]
     return ov

@@ -563,6 +563,12 @@ fn the_half_pair_loop_matches_the_gather() {
             300,
         ),
         (
+            "dam break, symplectic fused",
+            "dam_break.toml",
+            vec![dam[0], "time.scheme=symplectic_fused"],
+            300,
+        ),
+        (
             "dam break, verlet, laminar nu 1e-3, no diffusion",
             "dam_break.toml",
             vec![
@@ -604,6 +610,13 @@ fn the_half_pair_loop_matches_the_gather() {
             60,
         ),
         ("free drop", "wedge_drop.toml", vec![], 40),
+        (
+            // The fused pass takes shifting's sums and the Taylor gradient.
+            "free drop, symplectic fused",
+            "wedge_drop.toml",
+            vec!["time.scheme=symplectic_fused"],
+            40,
+        ),
         (
             "dam break, riemann",
             "dam_break.toml",
@@ -773,6 +786,12 @@ fn results_do_not_depend_on_the_thread_count() {
     cases.push((
         "wedge_drop.toml, verlet".to_string(),
         common::load("wedge_drop.toml", &["time.scheme=verlet"]),
+        40,
+    ));
+    // The fused symplectic scheme: a free body, shifting's sums in its pass.
+    cases.push((
+        "wedge_drop.toml, symplectic fused".to_string(),
+        common::load("wedge_drop.toml", &["time.scheme=symplectic_fused"]),
         40,
     ));
     // The corrections of the pressure field: Riemann pair terms and shifting.

@@ -139,6 +139,10 @@ fn dam_break_variants_split_bit_identical() {
             "verlet + shifting",
             &["time.scheme=verlet", "physics.shifting=fickian"][..],
         ),
+        (
+            "symplectic fused + shifting",
+            &["time.scheme=symplectic_fused", "physics.shifting=fickian"][..],
+        ),
     ] {
         let mut set = set.to_vec();
         set.push("resolution.dx=0.05");

@@ -225,6 +225,18 @@ fn a_resumed_run_with_riemann_terms_and_shifting_is_bit_identical() {
     stop_and_resume("restart_wedge_riemann_verlet", &case, 53);
 }
 
+/// The fused symplectic scheme's predictor reads the last step's rates (a and
+/// D), which the state carries: a resumed run is bit-identical, with a free
+/// body, shifting and its Taylor correction (the drop case's own terms).
+#[test]
+fn a_resumed_fused_symplectic_run_is_bit_identical() {
+    let fused = ["time.scheme=symplectic_fused"];
+    let case = short("dam_break.toml", &DAM_BREAK, &fused);
+    stop_and_resume("restart_db_fused", &case, 39);
+    let case = short("wedge_drop.toml", &FREE_DROP, &fused);
+    stop_and_resume("restart_drop_fused", &case, 41);
+}
+
 /// Sealed air under the adiabatic law carries each air particle's density
 /// at the atmosphere's pressure (held while sealed) in the checkpoint.
 #[test]

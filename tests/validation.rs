@@ -18,11 +18,12 @@ use sph_core::{Kind, Simulation};
 /// reference and must agree within 10 %. Against the experiments the front is
 /// checked within 25 % and the deviations printed for the record.
 ///
-/// Both time schemes are held to these tolerances: the default symplectic one
-/// and the one-pass Verlet scheme (`time.scheme = "verlet"`).
+/// Every time scheme is held to these tolerances: the default symplectic
+/// one, its one-pass form (`time.scheme = "symplectic_fused"`) and the
+/// one-pass Verlet scheme (`time.scheme = "verlet"`).
 #[test]
 fn dam_break_front_follows_the_references() {
-    for scheme in ["symplectic", "verlet"] {
+    for scheme in ["symplectic", "symplectic_fused", "verlet"] {
         dam_break_front(scheme);
     }
 }
@@ -93,8 +94,8 @@ fn dam_break_front(scheme: &str) {
     );
 }
 
-/// Every wall model and density-diffusion variant, and the Verlet scheme,
-/// holds a still column: 2 s of
+/// Every wall model and density-diffusion variant, and the one-pass
+/// schemes, hold a still column: 2 s of
 /// the hydrostatic tank at dx = H/10, no particle leaves the tank, the density
 /// stays within 1 % of the hydrostatic start (c0 = 10 sqrt(2 g H) allows ~1 %),
 /// and the bottom-row pressure, averaged over the last 0.5 s, lies within 5 %
@@ -112,6 +113,7 @@ fn wall_models_and_diffusion_variants_hold_a_still_column() {
         ("physics.density_diffusion=antuono", 0.05),
         ("physics.kernel=cubic_spline", 0.05),
         ("time.scheme=verlet", 0.05),
+        ("time.scheme=symplectic_fused", 0.05),
     ] {
         let case = common::load(
             "hydrostatic.toml",

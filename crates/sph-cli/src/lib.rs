@@ -232,6 +232,9 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
         sph_core::config::Scheme::Symplectic => {
             println!("time        symplectic scheme (two neighbour passes per step)")
         }
+        sph_core::config::Scheme::SymplecticFused => {
+            println!("time        symplectic scheme in one fused pass per step")
+        }
         sph_core::config::Scheme::Verlet => println!(
             "time        Verlet scheme (one fused pass per step), an Euler step every {}",
             prm.verlet_euler_every

@@ -192,6 +192,9 @@ pub struct Domain {
     /// particles).
     has_vmean: bool,
     has_prev: bool,
+    /// Whether they carry the rates one step back (the fused symplectic
+    /// scheme).
+    has_rates_prev: bool,
     /// Whether they carry the air's density at the atmosphere's pressure
     /// (`cavities`).
     has_atm: bool,
@@ -224,6 +227,7 @@ impl Domain {
             sent: Default::default(),
             has_vmean: !all.vmean.is_empty(),
             has_prev: !all.vel_prev.is_empty(),
+            has_rates_prev: !all.acc_prev.is_empty(),
             has_atm: !all.rho_atm.is_empty(),
             first: r.start,
             own: 0..own.len(),
@@ -404,7 +408,8 @@ impl Domain {
     }
 
     fn record_len(&self) -> usize {
-        // key, pos, vel, rho, mass, kind, id, acc, drho, xsph, [vmean], [vel_prev, rho_prev], [rho_atm]
+        // key, pos, vel, rho, mass, kind, id, acc, drho, xsph, [vmean], [vel_prev, rho_prev],
+        // [acc_prev, drho_prev], [rho_atm]
         8 + 16
             + 16
             + 8
@@ -416,6 +421,7 @@ impl Domain {
             + 16
             + if self.has_vmean { 16 } else { 0 }
             + if self.has_prev { 24 } else { 0 }
+            + if self.has_rates_prev { 24 } else { 0 }
             + if self.has_atm { 8 } else { 0 }
     }
 
@@ -436,6 +442,10 @@ impl Domain {
         if self.has_prev {
             w.vec2(&pt.vel_prev[i]);
             w.f64(pt.rho_prev[i]);
+        }
+        if self.has_rates_prev {
+            w.vec2(&pt.acc_prev[i]);
+            w.f64(pt.drho_prev[i]);
         }
         if self.has_atm {
             w.f64(pt.rho_atm[i]);
@@ -460,6 +470,10 @@ impl Domain {
             to.vel_prev.push(from.vel_prev[i]);
             to.rho_prev.push(from.rho_prev[i]);
         }
+        if self.has_rates_prev {
+            to.acc_prev.push(from.acc_prev[i]);
+            to.drho_prev.push(from.drho_prev[i]);
+        }
         if self.has_atm {
             to.rho_atm.push(from.rho_atm[i]);
         }
@@ -482,6 +496,10 @@ impl Domain {
         if self.has_prev {
             pt.vel_prev.push(r.vec2());
             pt.rho_prev.push(r.f64());
+        }
+        if self.has_rates_prev {
+            pt.acc_prev.push(r.vec2());
+            pt.drho_prev.push(r.f64());
         }
         if self.has_atm {
             pt.rho_atm.push(r.f64());
@@ -561,7 +579,9 @@ impl Domain {
                             .into(),
                     );
                 }
-                if s.particles.vel_prev.is_empty() == self.has_prev {
+                if s.particles.vel_prev.is_empty() == self.has_prev
+                    || s.particles.acc_prev.is_empty() == self.has_rates_prev
+                {
                     return Err("the saved state and the case disagree on time.scheme".into());
                 }
                 if s.particles.rho_atm.is_empty() == self.has_atm {
@@ -976,6 +996,8 @@ fn keep(pt: &mut Particles, r: Range<usize>) {
     keep_range(&mut pt.vmean, r.clone());
     keep_range(&mut pt.vel_prev, r.clone());
     keep_range(&mut pt.rho_prev, r.clone());
+    keep_range(&mut pt.acc_prev, r.clone());
+    keep_range(&mut pt.drho_prev, r.clone());
     keep_range(&mut pt.rho_atm, r);
 }
 

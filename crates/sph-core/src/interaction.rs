@@ -38,10 +38,17 @@ use wide::f64x4;
 pub struct Fields<'a> {
     pub pos: &'a [Vec2],
     pub vel: &'a [Vec2],
+    /// The velocity the continuity equation sees: `vel`, or in the fused
+    /// symplectic scheme v predicted to the half step (the pressure and
+    /// viscous terms keep v^n there: Euler on a dissipation is stable to
+    /// mu dt = 2, the predictor only to 0.58).
+    pub vel_half: &'a [Vec2],
     pub rho: &'a [f64],
     /// The density that density diffusion acts on: rho, or in the Verlet scheme
     /// rho^{n-1}, since a leapfrog grows any diffusion it centres (Euler over
-    /// the leapfrog's span from the older chain is stable).
+    /// the leapfrog's span from the older chain is stable), and in the fused
+    /// symplectic scheme rho^n, not the predicted rho^{n+1/2} (the predictor
+    /// keeps a diffusion stable only to mu dt = 0.58, Euler from rho^n to 2).
     pub rho_diffused: &'a [f64],
     /// 1 / rho, so that the pressure term needs no division per pair.
     pub inv_rho: &'a [f64],
@@ -233,7 +240,7 @@ impl<'a> Pairs<'a> {
         let (ka, kb) = (f.kind[a], f.kind[b]);
         let (fluid_a, fluid_b) = (ka.is_fluid(), kb.is_fluid());
         let (m_b, rho_a, rho_b) = (f.mass[b], f.rho[a], f.rho[b]);
-        let v_ab = f.vel[a] - seen(&f.vel[b], m, mirror);
+        let v_ab = f.vel_half[a] - seen(&f.vel_half[b], m, mirror);
         let mut dr = if TWO_PHASE && self.riemann && fluid_a && fluid_b && kb != ka {
             let (z_a, z_b) = (rho_a * prm.c0_of(ka), rho_b * prm.c0_of(kb));
             continuity::continuity_interface(rho_a, m_b, rho_b, z_a, z_b, &v_ab, grad)
@@ -287,7 +294,7 @@ impl<'a> Pairs<'a> {
     fn density_both(&self, a: usize, b: usize, r_ab: &Vec2, r: f64, grad: &Vec2) -> (f64, f64) {
         let (prm, f, d) = (self.prm, self.f, &self.water);
         let (m_a, m_b) = (f.mass[a], f.mass[b]);
-        let c = continuity::continuity(1.0, &(f.vel[a] - f.vel[b]), grad);
+        let c = continuity::continuity(1.0, &(f.vel_half[a] - f.vel_half[b]), grad);
         let (rho_a, rho_b) = (f.rho_diffused[a], f.rho_diffused[b]);
         let (dhc, eta2) = (d.delta_h_c0, prm.eta2);
         let molteni = |h_ab, h_ba| {
@@ -545,9 +552,12 @@ pub fn density_rate(
     }
 }
 
-/// The one-pass form of both passes, for the Verlet scheme (`solver`): the
-/// momentum, XSPH and density sums of each particle at one state, from one
-/// loop over its neighbours (one kernel evaluation per pair instead of two).
+/// The one-pass form of both passes, for the Verlet and the fused symplectic
+/// schemes (`solver`): the momentum, XSPH and density sums of each particle
+/// at one state, from one loop over its neighbours (one kernel evaluation per
+/// pair instead of two); with `shift` not empty (only if
+/// [`takes_shifting_sums`]), particle shifting's sums from the same pairs.
+#[allow(clippy::too_many_arguments)]
 pub fn forces_and_density(
     prm: &Params,
     cells: &CellList,
@@ -556,7 +566,9 @@ pub fn forces_and_density(
     acc: &mut [Vec2],
     xsph_out: &mut [Vec2],
     drho: &mut [f64],
+    shift: &mut [shifting::Sums],
 ) {
+    assert!(shift.is_empty() || takes_shifting_sums(prm));
     if prm.air.is_some() {
         fused_of::<true>(
             &Pairs::new::<true>(prm, f, grad_rho),
@@ -574,13 +586,20 @@ pub fn forces_and_density(
             drho,
         )
     } else {
+        let pairs = Pairs::new::<false>(prm, f, grad_rho);
         let out = Out {
             acc,
             xs: xsph_out,
             dr: drho,
-            sh: &mut [],
+            sh: shift,
         };
-        half_pass::<true, true, NO_SHIFT>(&Pairs::new::<false>(prm, f, grad_rho), cells, out)
+        if out.sh.is_empty() {
+            half_pass::<true, true, NO_SHIFT>(&pairs, cells, out)
+        } else if prm.shifting_correction == ShiftingCorrection::Taylor {
+            half_pass::<true, true, SHIFT_TAYLOR>(&pairs, cells, out)
+        } else {
+            half_pass::<true, true, SHIFT_SUMS>(&pairs, cells, out)
+        }
     }
 }
 
@@ -896,8 +915,9 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> VisitHalf
     /// and its lanes before s are masked (so it must start in the block).
     #[inline(always)]
     fn visit_both_run(&mut self, pos: &[Vec2], x: &Vec2, s: usize, e: usize, s2: f64) {
+        // (The lanes have no shifting sums.)
         match self.pairs.lanes {
-            Some(c) if self.fluid_a && e > s && e >= self.first + L => {
+            Some(c) if SHIFT == NO_SHIFT && self.fluid_a && e > s && e >= self.first + L => {
                 let mut k = s;
                 while k < e {
                     self.lanes(&c, pos, x, (k.min(e - L), k), s2);
@@ -1113,6 +1133,15 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
                 (h_ab, h_ba, in_series) = h.both_ways_lanes(rx * c.gravity.x + ry * c.gravity.y);
                 outside = fluid & !in_series;
             }
+            // The continuity's velocity (`Fields::vel_half`): the same
+            // memory but in the fused symplectic scheme.
+            let (vx, vy) = if std::ptr::eq(f.vel_half, f.vel) {
+                (vx, vy)
+            } else {
+                let (bx, by) = load_xy(&f.vel_half[group.clone()]);
+                let va = f.vel_half[a];
+                (f64x4::splat(va.x) - bx, f64x4::splat(va.y) - by)
+            };
             let cont = vx * gx + vy * gy;
             let k = r_dot_grad * c.dhc2 / ((r2 + c.eta2) * rd_b * rd_a);
             let da = m_b * cont + k * (-rd_b - h_ab + rd_a) * m_b * rd_a;

@@ -2,7 +2,8 @@
 //!
 //! One small module per piece of physics: [`kernel`], [`eos`], the pair
 //! [`terms`], the [`walls`], the [`timestep`] rule and the [`solver`]'s
-//! integrator; [`cells`] is the neighbour search. The core does no I/O.
+//! integrators (with the fused scheme's [`predictor`]); [`cells`] is the
+//! neighbour search. The core does no I/O.
 #![forbid(unsafe_code)]
 
 pub mod body;
@@ -19,6 +20,7 @@ pub mod outline;
 pub mod params;
 pub mod particles;
 pub mod postprocess;
+pub mod predictor;
 pub mod probes;
 pub mod reference;
 pub mod scene;

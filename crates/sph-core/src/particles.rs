@@ -54,6 +54,11 @@ pub struct Particles {
     /// Verlet scheme (`solver`); else empty.
     pub vel_prev: Vec<Vec2>,
     pub rho_prev: Vec<f64>,
+    /// The rates of the pass one step back, a and D: the fused symplectic
+    /// scheme's predictor extrapolates from them and the last ones
+    /// (`solver`); else empty.
+    pub acc_prev: Vec<Vec2>,
+    pub drho_prev: Vec<f64>,
     /// The density each air particle has at the atmosphere's pressure, held
     /// while its cavity is sealed, negative for the atmosphere's own air
     /// (`cavities.rs`; the adiabatic law of sealed air only, else empty).
@@ -95,6 +100,8 @@ impl Particles {
         self.vmean.shrink_to_fit();
         self.vel_prev.shrink_to_fit();
         self.rho_prev.shrink_to_fit();
+        self.acc_prev.shrink_to_fit();
+        self.drho_prev.shrink_to_fit();
         self.rho_atm.shrink_to_fit();
     }
 
@@ -112,6 +119,8 @@ impl Particles {
             + vec_bytes(&self.vmean)
             + vec_bytes(&self.vel_prev)
             + vec_bytes(&self.rho_prev)
+            + vec_bytes(&self.acc_prev)
+            + vec_bytes(&self.drho_prev)
             + vec_bytes(&self.rho_atm)
     }
 
@@ -138,6 +147,10 @@ impl Particles {
         if !self.vel_prev.is_empty() {
             gather(&mut self.vel_prev, order, &mut scratch.v0);
             gather(&mut self.rho_prev, order, &mut scratch.s0);
+        }
+        if !self.acc_prev.is_empty() {
+            gather(&mut self.acc_prev, order, &mut scratch.v0);
+            gather(&mut self.drho_prev, order, &mut scratch.s0);
         }
         if !self.rho_atm.is_empty() {
             gather(&mut self.rho_atm, order, &mut scratch.s0);

@@ -66,6 +66,10 @@ pub struct Simulation {
     /// Each particle's shift of the last step (particle shifting only).
     shift: Vec<Vec2>,
     shift_sums: Vec<crate::shifting::Sums>,
+    /// The fused symplectic scheme's velocity predicted to the half step (the
+    /// continuity's) and rho^n, within a step (in the step's cell order).
+    vel_half: Vec<Vec2>,
+    rho_n: Vec<f64>,
     /// The moving body, if the scene has one.
     pub body: Option<RigidBody>,
     /// Force of the fluid on the (whole) body from the last momentum pass (N/m).
@@ -124,6 +128,11 @@ impl Simulation {
             particles.vel_prev = particles.vel.clone();
             particles.rho_prev = particles.rho.clone();
         }
+        if params.scheme == Scheme::SymplecticFused {
+            // Set from the first pass below.
+            particles.acc_prev = vec![Vec2::zeros(); particles.len()];
+            particles.drho_prev = vec![0.0; particles.len()];
+        }
         particles.rho_atm = crate::cavities::initial_rho_atm(&params, &particles);
         let cavities = (!particles.rho_atm.is_empty()).then(crate::cavities::Cavities::default);
         let domain = comm.map(|c| {
@@ -154,6 +163,8 @@ impl Simulation {
             grad_rho: Vec::new(),
             shift: Vec::new(),
             shift_sums: Vec::new(),
+            vel_half: Vec::new(),
+            rho_n: Vec::new(),
             body,
             body_force: Vec2::zeros(),
             body_moment: 0.0,
@@ -164,6 +175,11 @@ impl Simulation {
         sim.momentum_pass();
         if sim.params.scheme == Scheme::Symplectic {
             sim.density_pass();
+        }
+        if sim.params.scheme == Scheme::SymplecticFused {
+            // No older rates at the start: the first predictor is constant.
+            sim.particles.acc_prev = sim.particles.acc.clone();
+            sim.particles.drho_prev = sim.particles.drho.clone();
         }
         sim.update_dt();
         sim
@@ -299,11 +315,27 @@ impl Simulation {
             .par_iter_mut()
             .zip(pt.rho.par_iter())
             .for_each(|(i, rho)| *i = 1.0 / rho);
+        // The fused scheme diffuses rho^n (`Fields::rho_diffused`); a wall
+        // shows its density of this pass.
+        let fused = prm.scheme == Scheme::SymplecticFused && !self.rho_n.is_empty();
+        if fused {
+            self.rho_n
+                .par_iter_mut()
+                .zip(pt.rho.par_iter().zip(pt.kind.par_iter()))
+                .for_each(|(r, (rho, k))| {
+                    if k.is_solid() && !dbc {
+                        *r = *rho;
+                    }
+                });
+        }
         let fields = Fields {
             pos: &pt.pos,
             vel: &pt.vel,
+            vel_half: if fused { &self.vel_half } else { &pt.vel },
             rho: &pt.rho,
-            rho_diffused: if pt.rho_prev.is_empty() {
+            rho_diffused: if fused {
+                &self.rho_n
+            } else if pt.rho_prev.is_empty() {
                 &pt.rho
             } else {
                 &pt.rho_prev
@@ -324,11 +356,21 @@ impl Simulation {
             Scheme::Symplectic => {
                 interaction::forces(prm, &self.cells, &fields, &mut pt.acc, &mut pt.xsph)
             }
-            Scheme::Verlet => {
+            Scheme::Verlet | Scheme::SymplecticFused => {
                 if prm.diffusion == DensityDiffusion::Antuono {
                     self.grad_rho.resize(pt.len(), Vec2::zeros());
                     interaction::density_gradients(prm, &self.cells, &fields, &mut self.grad_rho);
                 }
+                // The fused symplectic scheme takes shifting's sums along
+                // where the pass can (the Verlet scheme gathers them at the
+                // step's end, on a cell list of its own).
+                let shifting = prm.shifting != crate::config::Shifting::None
+                    && prm.scheme == Scheme::SymplecticFused;
+                let fused = shifting && interaction::takes_shifting_sums(prm);
+                self.shift_sums.resize(
+                    if shifting { pt.len() } else { 0 },
+                    crate::shifting::Sums::default(),
+                );
                 interaction::forces_and_density(
                     prm,
                     &self.cells,
@@ -337,7 +379,19 @@ impl Simulation {
                     &mut pt.acc,
                     &mut pt.xsph,
                     &mut pt.drho,
+                    if fused { &mut self.shift_sums } else { &mut [] },
                 );
+                if shifting && !fused {
+                    crate::shifting::all_sums(
+                        prm,
+                        &self.cells,
+                        &pt.pos,
+                        &pt.rho,
+                        &pt.mass,
+                        &pt.kind,
+                        &mut self.shift_sums,
+                    );
+                }
             }
         }
         if prm.air.is_some_and(|a| a.sigma > 0.0) {
@@ -387,6 +441,7 @@ impl Simulation {
         let fields = Fields {
             pos: &pt.pos,
             vel: &pt.vel,
+            vel_half: &pt.vel,
             rho: &pt.rho,
             rho_diffused: if pt.rho_prev.is_empty() {
                 &pt.rho
@@ -549,6 +604,7 @@ impl Simulation {
     pub fn step(&mut self) -> Result<(), Instability> {
         match self.params.scheme {
             Scheme::Symplectic => self.step_symplectic()?,
+            Scheme::SymplecticFused => self.step_symplectic_fused()?,
             Scheme::Verlet => self.step_verlet()?,
         }
         // A split run's halo, for what reads neighbours between steps (the
@@ -616,10 +672,89 @@ impl Simulation {
         Ok(())
     }
 
+    /// The symplectic step of [`Self::step_symplectic`] in one fused pass
+    /// (`time.scheme = "symplectic_fused"`): position Verlet for the
+    /// positions, and for the velocity and the density the midpoint rule,
+    /// v^{n+1} = v^n + dt a^{n+1/2} and rho^{n+1} = rho^n + dt D^{n+1/2},
+    /// both rates from one pass at x^{n+1/2}, with v and rho predicted to
+    /// the half step from the last two passes' rates ([`crate::predictor`]).
+    fn step_symplectic_fused(&mut self) -> Result<(), Instability> {
+        let dt = self.dt;
+        let half = 0.5 * dt;
+        let t0 = self.time;
+        self.drift_positions(half, t0);
+        self.check(self.step + 1, self.time + half)?;
+        self.set_body_motion(t0 + half);
+        self.sort_by_cell();
+        let dbc = self.params.wall_model == WallModel::Dbc;
+        let pt = &mut self.particles;
+        let n = pt.len();
+        self.vel_half.resize(n, Vec2::zeros());
+        self.rho_n.resize(n, 0.0);
+        // Every particle here, the halo of a split run too: its owner
+        // predicts it with the same arithmetic.
+        pt.rho
+            .par_iter_mut()
+            .zip(self.rho_n.par_iter_mut().zip(self.vel_half.par_iter_mut()))
+            .zip(pt.vel.par_iter())
+            .zip(pt.acc.par_iter().zip(pt.acc_prev.par_iter()))
+            .zip(pt.drho.par_iter().zip(pt.drho_prev.par_iter()))
+            .zip(pt.kind.par_iter())
+            .for_each(|(((((rho, (rho_n, v_h)), v), (a1, a2)), (d1, d2)), k)| {
+                *rho_n = *rho;
+                *v_h = if k.is_fluid() {
+                    v + crate::predictor::half_step(*a1, *a2, dt)
+                } else {
+                    *v
+                };
+                if k.is_fluid() || dbc {
+                    *rho += crate::predictor::half_step(*d1, *d2, dt);
+                }
+            });
+        // The last rates become the older ones; the pass writes the new ones.
+        std::mem::swap(&mut pt.acc, &mut pt.acc_prev);
+        std::mem::swap(&mut pt.drho, &mut pt.drho_prev);
+        self.momentum_terms();
+        let pt = &mut self.particles;
+        pt.vel
+            .par_iter_mut()
+            .zip(pt.rho.par_iter_mut())
+            .zip(self.rho_n.par_iter())
+            .zip(pt.acc.par_iter().zip(pt.drho.par_iter()))
+            .zip(pt.kind.par_iter())
+            .for_each(|((((v, rho), rho_n), (a, d)), k)| {
+                if k.is_fluid() {
+                    *v += a * dt;
+                }
+                if k.is_fluid() || dbc {
+                    *rho = rho_n + d * dt;
+                }
+            });
+        if let Some(b) = &mut self.body {
+            b.kick(
+                self.body_force,
+                self.body_moment,
+                self.params.gravity,
+                t0 + half,
+                dt,
+            );
+        }
+        self.drift_positions(half, t0 + dt);
+        self.set_body_motion(t0 + dt);
+        let prm = &self.params;
+        crate::damping::apply(&prm.damping, &mut self.particles, dt, &|k, x| {
+            prm.rho_ref(k, x)
+        });
+        self.shift_particles(dt, true);
+        self.time += dt;
+        Ok(())
+    }
+
     /// Particle shifting at the end of a step (`shifting`): in the symplectic
     /// scheme on the cell list of the step's momentum pass (the particles
     /// have moved by a small fraction of h since, as for the density pass),
-    /// with the sums the density pass took (`after_density`); in the Verlet
+    /// with the sums the density pass took, or the fused scheme's pass at the
+    /// half step (`after_density`); in the Verlet
     /// scheme on a cell list built at the step's end, gathered here.
     fn shift_particles(&mut self, dt: f64, after_density: bool) {
         if self.params.shifting == crate::config::Shifting::None {
@@ -1011,6 +1146,7 @@ impl Simulation {
     /// on the current cell list.
     pub fn bench_interactions(&mut self) {
         self.momentum_terms();
+        // (The fused scheme's pass is the momentum pass.)
         if self.params.scheme == Scheme::Symplectic {
             self.density_pass();
         }
@@ -1059,6 +1195,8 @@ impl Simulation {
             + b(&self.grad_rho)
             + b(&self.shift)
             + b(&self.shift_sums)
+            + b(&self.vel_half)
+            + b(&self.rho_n)
             + self.cavities.as_ref().map_or(0, |c| c.heap_bytes())
     }
 }
@@ -1119,6 +1257,8 @@ impl Simulation {
         copy(&mut q.vmean, &p.vmean, &r);
         copy(&mut q.vel_prev, &p.vel_prev, &r);
         copy(&mut q.rho_prev, &p.rho_prev, &r);
+        copy(&mut q.acc_prev, &p.acc_prev, &r);
+        copy(&mut q.drho_prev, &p.drho_prev, &r);
         copy(&mut q.rho_atm, &p.rho_atm, &r);
         copy(&mut s.pressure, &self.pressure, &r);
         s.share = self.domain.as_ref().map(|d| d.global_index(r.start));
@@ -1161,6 +1301,7 @@ impl Simulation {
         }
         if s.particles.vel_prev.len() != self.particles.vel_prev.len()
             || s.particles.rho_prev.len() != self.particles.rho_prev.len()
+            || s.particles.acc_prev.len() != self.particles.acc_prev.len()
         {
             return Err("the saved state and the case disagree on time.scheme".into());
         }

@@ -150,6 +150,14 @@ fn write_file(path: &Path, c: &Checkpoint) -> hdf5::Result<()> {
             .with_data(p.rho_prev.as_slice())
             .create("density_prev")?;
     }
+    if !p.acc_prev.is_empty() {
+        f.new_dataset_builder()
+            .with_data(&flat(&p.acc_prev))
+            .create("acceleration_prev")?;
+        f.new_dataset_builder()
+            .with_data(p.drho_prev.as_slice())
+            .create("drho_prev")?;
+    }
     if !p.rho_atm.is_empty() {
         f.new_dataset_builder()
             .with_data(p.rho_atm.as_slice())
@@ -248,6 +256,16 @@ fn read_file(path: &Path, files: &[&str]) -> hdf5::Result<Checkpoint> {
         },
         rho_prev: if members.iter().any(|m| m == "density_prev") {
             v1("density_prev")?
+        } else {
+            Vec::new()
+        },
+        acc_prev: if members.iter().any(|m| m == "acceleration_prev") {
+            v2("acceleration_prev")?
+        } else {
+            Vec::new()
+        },
+        drho_prev: if members.iter().any(|m| m == "drho_prev") {
+            v1("drho_prev")?
         } else {
             Vec::new()
         },

@@ -306,6 +306,7 @@ fn check<'py>(
         "scheme",
         match prm.scheme {
             sph_core::config::Scheme::Symplectic => "symplectic",
+            sph_core::config::Scheme::SymplecticFused => "symplectic_fused",
             sph_core::config::Scheme::Verlet => "verlet",
         },
     )?;
