@@ -217,12 +217,13 @@ pub const BYTES_PER_PARTICLE: usize = 4 * 16 + 3 * 8 + 1 + 4 + 29 + 16 + 40 + 16
 
 /// Bytes per particle for this case: the base, plus the running mean of zones
 /// that relax to it (16), the Verlet scheme's second chain (v and rho: 24)
-/// or the fused symplectic scheme's last rates (a and D: 24).
+/// or the fused symplectic scheme's older rates and step arrays (48).
 pub fn bytes_per_particle(case: &Case) -> usize {
     use crate::config::{RelaxTo, Scheme};
     let mean = case.damping.iter().any(|z| z.relax_to == RelaxTo::Mean);
     let verlet = case.time.scheme == Scheme::Verlet;
-    // The fused symplectic scheme's rates of the last step (a and D: 24).
+    // The fused symplectic scheme's rates one step back (a and D: 24) and
+    // its predicted velocity and rho^n within a step (24).
     let fused = case.time.scheme == Scheme::SymplecticFused;
     // Sealed air's law: each particle's rho_atm, its cavity's p_c and mean
     // density (`cavities.rs`; the cut's own arrays are per air particle).
@@ -232,7 +233,8 @@ pub fn bytes_per_particle(case: &Case) -> usize {
         .is_some_and(|a| a.enabled && a.cavities == crate::config::CavityLaw::Adiabatic);
     BYTES_PER_PARTICLE
         + if mean { 16 } else { 0 }
-        + if verlet || fused { 24 } else { 0 }
+        + if verlet { 24 } else { 0 }
+        + if fused { 48 } else { 0 }
         + if adiabatic { 24 } else { 0 }
 }
 

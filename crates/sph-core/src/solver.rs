@@ -180,6 +180,9 @@ impl Simulation {
             // No older rates at the start: the first predictor is constant.
             sim.particles.acc_prev = sim.particles.acc.clone();
             sim.particles.drho_prev = sim.particles.drho.clone();
+            // The step's own arrays, held from the start (the memory a run needs).
+            sim.vel_half = sim.particles.vel.clone();
+            sim.rho_n = sim.particles.rho.clone();
         }
         sim.update_dt();
         sim
