@@ -722,10 +722,21 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>(
                 lanes_ax: zero,
                 lanes_ay: zero,
                 lanes_dr: zero,
+                lanes_sh: [zero; 9],
             };
             let s = cells.visit_half(f.pos, a, &block, pairs.s2, pairs.mirror, outside, sums);
             let sa = s.sum_acc + Vec2::new(s.lanes_ax.reduce_add(), s.lanes_ay.reduce_add());
-            let (sx, sd, ss) = (s.sum_xs, s.sum_dr + s.lanes_dr.reduce_add(), s.sum_sh);
+            let (sx, sd) = (s.sum_xs, s.sum_dr + s.lanes_dr.reduce_add());
+            let mut ss = s.sum_sh;
+            if SHIFT != NO_SHIFT && pairs.lanes.is_some() {
+                let l = s.lanes_sh.map(|v| v.reduce_add());
+                ss.merge(&shifting::Sums {
+                    grad_v: Vec2::new(l[0], l[1]),
+                    grad_c: Vec2::new(l[2], l[3]),
+                    grad_rho: Vec2::new(l[4], l[5]),
+                    l: [l[6], l[7], l[8]],
+                });
+            }
             let i = a - first;
             if MOMENTUM {
                 acc[i] += sa;
@@ -818,6 +829,9 @@ struct HalfSums<'p, 'a, const MOMENTUM: bool, const DENSITY: bool, const SHIFT: 
     lanes_ax: f64x4,
     lanes_ay: f64x4,
     lanes_dr: f64x4,
+    /// a's shifting sums from the lanes (SHIFT), as `shifting::Sums`:
+    /// grad_v, grad_c, grad_rho (x, y each) and L.
+    lanes_sh: [f64x4; 9],
 }
 
 impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
@@ -915,9 +929,8 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> VisitHalf
     /// and its lanes before s are masked (so it must start in the block).
     #[inline(always)]
     fn visit_both_run(&mut self, pos: &[Vec2], x: &Vec2, s: usize, e: usize, s2: f64) {
-        // (The lanes have no shifting sums.)
         match self.pairs.lanes {
-            Some(c) if SHIFT == NO_SHIFT && self.fluid_a && e > s && e >= self.first + L => {
+            Some(c) if self.fluid_a && e > s && e >= self.first + L => {
                 let mut k = s;
                 while k < e {
                     self.lanes(&c, pos, x, (k.min(e - L), k), s2);
@@ -984,13 +997,13 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> VisitHalf
     }
 }
 
-// The fused pass (Verlet) takes the pairs of a fluid particle with its later
+// The fused pass (Verlet, fused symplectic) takes the pairs of a fluid particle with its later
 // neighbours in the block L candidates at a time: the candidates of a row are
 // consecutive particles, so each field of a group is one load of L values,
 // and the pair terms are written once for all lanes with no branch on the
 // distance (lanes out of the support come out as zero), in `wide`'s f64x4
 // vectors. The lanes hold the pairs of two fluid particles, most of the
-// pairs; a wall neighbour goes through `visit_both`, and the density terms of
+// pairs, with the classic or the Riemann terms and shifting's sums; a wall neighbour goes through `visit_both`, and the density terms of
 // a pair whose Fourtakas difference lies outside its series' range through
 // `density_both`. a's sums are kept per lane and added up at the end, so
 // their order (and bits) differ from the one-by-one loop, and between SSE2
@@ -998,7 +1011,10 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> VisitHalf
 // Lanes): 0.93 of the Verlet step on one thread and 0.95 on two; in
 // the default scheme's two single passes the lanes were no faster
 // (the density pass has too little arithmetic per pair to pay for the lanes
-// out of the support), so those keep the one-by-one loop.
+// out of the support), so those keep the one-by-one loop. With the Riemann
+// terms, shifting and its Taylor correction the fused pass in lanes takes
+// 4713 instructions a particle-step on the 5 mm drop test, against 6058
+// one by one (and 6346 for the two passes of the default scheme).
 
 /// Candidates per group (four f64 lanes: one AVX register, two SSE2 ones).
 const L: usize = 4;
@@ -1030,6 +1046,18 @@ struct Lanes {
     /// The Fourtakas form's hydrostatic difference.
     hydrostatic: Option<diffusion::Hydrostatic>,
     gravity: Vec2,
+    /// The Riemann pair terms' constants (`physics.riemann`).
+    riemann: Option<RiemannLanes>,
+}
+
+/// rho0 c0 and ETA / c0 of `riemann::pressure_sum`, c0 / rho0 and rho0 g / c0^2
+/// of `riemann::density_both`.
+#[derive(Clone, Copy)]
+struct RiemannLanes {
+    z0: f64,
+    eta_c0: f64,
+    c0_rho0: f64,
+    rho0_g_c2: Vec2,
 }
 
 impl Lanes {
@@ -1037,7 +1065,7 @@ impl Lanes {
     /// have (XSPH, the Antuono diffusion, a kernel other than Wendland's).
     fn of(prm: &Params) -> Option<Self> {
         let f = prm.kernel.wendland_f()?;
-        if prm.xsph_eps > 0.0 || prm.diffusion == DensityDiffusion::Antuono || prm.riemann {
+        if prm.xsph_eps > 0.0 || prm.diffusion == DensityDiffusion::Antuono {
             return None;
         }
         let d = Diffusivity::of(prm, &prm.eos);
@@ -1052,6 +1080,12 @@ impl Lanes {
             },
             hydrostatic: (prm.diffusion == DensityDiffusion::Fourtakas).then_some(d.hydrostatic),
             gravity: prm.gravity,
+            riemann: prm.riemann.then_some(RiemannLanes {
+                z0: prm.eos.rho0 * prm.eos.c0,
+                eta_c0: riemann::ETA / prm.eos.c0,
+                c0_rho0: d.c0_rho0,
+                rho0_g_c2: d.rho0_g_c2,
+            }),
         })
     }
 }
@@ -1094,7 +1128,11 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
             return;
         }
         // grad W of each fluid lane, zero in the others.
-        let fk = c.f.lanes(r2.sqrt()) * LANES_ON[fluid as usize];
+        let r = r2.sqrt();
+        let fk = c.f.lanes(r) * LANES_ON[fluid as usize];
+        // (riemann::approach and riemann::along divide by r; a's own lane,
+        // masked, has r = 0.)
+        let r_safe = r.fast_max(f64x4::splat(f64::MIN_POSITIVE));
         let (gx, gy) = (rx * fk, ry * fk);
         let (vbx, vby) = load_xy(&f.vel[group.clone()]);
         let va = f.vel[a];
@@ -1111,8 +1149,16 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
             let (rho_a, p_a, ir_a) = (f.rho[a], f.p[a], f.inv_rho[a]);
             let inv_den = f64x4::ONE / ((rho_b + rho_a) * (r2 + c.eta2));
             let lam = r_dot_grad * inv_den * c.nu4;
-            let vr = (vx * rx + vy * ry).fast_min(f64x4::ZERO);
-            let k = -(p_b + p_a) * (ir_b * ir_a) + vr * inv_den * c.art;
+            let v_dot_r = vx * rx + vy * ry;
+            let mut sum = p_b + p_a;
+            if let Some(rl) = &c.riemann {
+                // riemann::approach and riemann::pressure_sum.
+                let du = -v_dot_r / r_safe;
+                let beta = (du.fast_max(f64x4::ZERO) * rl.eta_c0).fast_min(f64x4::ONE);
+                sum += beta * du * rl.z0;
+            }
+            let vr = v_dot_r.fast_min(f64x4::ZERO);
+            let k = -sum * (ir_b * ir_a) + vr * inv_den * c.art;
             let (ux, uy) = (gx * k + vx * lam, gy * k + vy * lam);
             self.lanes_ax += ux * m_b;
             self.lanes_ay += uy * m_b;
@@ -1144,8 +1190,17 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
             };
             let cont = vx * gx + vy * gy;
             let k = r_dot_grad * c.dhc2 / ((r2 + c.eta2) * rd_b * rd_a);
-            let da = m_b * cont + k * (-rd_b - h_ab + rd_a) * m_b * rd_a;
-            let db = cont * m_a + k * (rd_b - h_ba - rd_a) * m_a * rd_b;
+            let mut da = m_b * cont + k * (-rd_b - h_ab + rd_a) * m_b * rd_a;
+            let mut db = cont * m_a + k * (rd_b - h_ba - rd_a) * m_a * rd_b;
+            if let Some(rl) = &c.riemann {
+                // riemann::along and riemann::density_both.
+                let k_al = r_dot_grad / r_safe;
+                let rho_h = rx * rl.rho0_g_c2.x + ry * rl.rho0_g_c2.y;
+                let jump = (f64x4::splat(rd_a) - rd_b - rho_h) * k_al * rl.c0_rho0;
+                let inv = f64x4::ONE / (rd_b * rd_a);
+                da += jump * (inv * rd_a * rd_a) * m_b;
+                db -= jump * (inv * rd_b * rd_b) * m_a;
+            }
             let keep = LANES_ON[(fluid & !outside) as usize];
             self.lanes_dr += da * keep;
             let db = (db * keep).to_array();
@@ -1162,6 +1217,45 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
                 let (da, db) = self.pairs.density_both(a, start + l, &r_ab, r, &grad);
                 self.sum_dr += da;
                 self.dr[j + l] += db;
+            }
+        }
+        if SHIFT != NO_SHIFT {
+            // Shifting's shares of both (`HalfSums::shift`, Sums::add_own and
+            // add_theirs), zero in the lanes that are not fluid neighbours.
+            let t = self.bracket.bracket_lanes(r, fk);
+            let v_b = m_b * load(&f.inv_rho[group.clone()]);
+            let v_a = m_a * f.inv_rho[a];
+            let d_rho = if SHIFT == SHIFT_TAYLOR {
+                load(&f.rho[group.clone()]) - f64x4::splat(f.rho[a])
+            } else {
+                f64x4::ZERO
+            };
+            let (gx_b, gy_b) = (gx * v_b, gy * v_b);
+            let s = &mut self.lanes_sh;
+            s[0] += gx_b;
+            s[1] += gy_b;
+            s[2] += gx_b * t;
+            s[3] += gy_b * t;
+            if SHIFT == SHIFT_TAYLOR {
+                s[4] += gx_b * d_rho;
+                s[5] += gy_b * d_rho;
+            }
+            s[6] -= gx_b * rx;
+            s[7] -= gx_b * ry;
+            s[8] -= gy_b * ry;
+            let (gx_a, gy_a) = ((gx * v_a).to_array(), (gy * v_a).to_array());
+            let (t, d_rho) = (t.to_array(), d_rho.to_array());
+            let sh: &mut [shifting::Sums; L] = (&mut self.sh[j..j + L]).try_into().unwrap();
+            for l in 0..L {
+                let (g, o) = (Vec2::new(gx_a[l], gy_a[l]), &mut sh[l]);
+                o.grad_v -= g;
+                o.grad_c -= g * t[l];
+                if SHIFT == SHIFT_TAYLOR {
+                    o.grad_rho += g * d_rho[l];
+                }
+                o.l[0] -= g.x * rxs[l];
+                o.l[1] -= g.x * rys[l];
+                o.l[2] -= g.y * rys[l];
             }
         }
     }

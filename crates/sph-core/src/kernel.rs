@@ -91,6 +91,14 @@ impl Kernel {
         }
     }
 
+    /// [`Self::w_given_f`] at four distances at once (the Wendland kernel's
+    /// form; for loops that have F, which the lanes have only for it).
+    #[inline(always)]
+    pub fn w_given_f_lanes(&self, r: f64x4, f: f64x4, scale: f64) -> f64x4 {
+        let q = r * self.inv_h;
+        f * ((q - f64x4::splat(1.5)) * q - f64x4::ONE) * (0.2 * self.h * self.h * scale)
+    }
+
     /// The Wendland kernel's F without a branch, for loops that take several
     /// pairs at once (None for other kernels).
     pub fn wendland_f(&self) -> Option<WendlandF> {

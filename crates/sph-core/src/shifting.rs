@@ -170,6 +170,15 @@ impl Bracket {
         self.kernel.w_given_f(r, f, self.inv_w_dx)
     }
 
+    /// The tensile bracket's factor 1 + R (W/W(dx))^4 of [`Terms`] at four
+    /// distances at once, from F (the Wendland kernel's form).
+    #[inline(always)]
+    pub fn bracket_lanes(&self, r: wide::f64x4, f: wide::f64x4) -> wide::f64x4 {
+        let q = self.kernel.w_given_f_lanes(r, f, self.inv_w_dx);
+        let q2 = q * q;
+        wide::f64x4::ONE + q2 * q2 * R
+    }
+
     /// The pair's terms at distance r, from F(r), grad W = F r_ab and
     /// rho_b - rho_a (a pass that has them adds only W(r) here).
     #[inline(always)]
