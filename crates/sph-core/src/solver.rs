@@ -369,7 +369,7 @@ impl Simulation {
                 // step's end, on a cell list of its own).
                 let shifting = prm.shifting != crate::config::Shifting::None
                     && prm.scheme == Scheme::SymplecticFused;
-                let fused = shifting && interaction::takes_shifting_sums(prm);
+                let along = shifting && interaction::takes_shifting_sums(prm);
                 self.shift_sums.resize(
                     if shifting { pt.len() } else { 0 },
                     crate::shifting::Sums::default(),
@@ -382,9 +382,9 @@ impl Simulation {
                     &mut pt.acc,
                     &mut pt.xsph,
                     &mut pt.drho,
-                    if fused { &mut self.shift_sums } else { &mut [] },
+                    if along { &mut self.shift_sums } else { &mut [] },
                 );
-                if shifting && !fused {
+                if shifting && !along {
                     crate::shifting::all_sums(
                         prm,
                         &self.cells,

@@ -265,7 +265,7 @@ fn run<'py>(
 /// "description", "warnings" (settings likely to spoil the result), "particles",
 /// "fluid_particles" (water), "wall_particles", "body_particles", "air_particles",
 /// "air_c0" (None single-phase), "dx", "h", "h_over_dx",
-/// "c0", "max_speed", "scheme" ("symplectic" or "verlet"), "dt" (the first time
+/// "c0", "max_speed", "scheme" ("symplectic", "symplectic_fused" or "verlet"), "dt" (the first time
 /// step) and "dt_limits" (acoustic, force, viscous), "end", "frame_interval", "frames", "steps_estimate" and
 /// "memory_bytes" (solver memory, approximate).
 #[pyfunction]

@@ -67,10 +67,10 @@ pub enum Scheme {
     /// the acoustic pair, two neighbour passes per step.
     #[default]
     Symplectic,
-    /// The same position Verlet in one fused neighbour pass per step: the
-    /// density by the midpoint rule, rho^{n+1} = rho^n + dt D^{n+1/2}, its
-    /// rate taken with the forces at the half step, where the velocity is
-    /// predicted from the last step's acceleration (`solver`).
+    /// The same position Verlet in one fused neighbour pass per step: v and
+    /// rho by the midpoint rule, their rates from one pass at the half step,
+    /// where the continuity's velocity and the pressure's density are
+    /// predicted from the last two passes' rates (`solver`, `predictor`).
     SymplecticFused,
     /// The leapfrog of Verlet (1967) as in DualSPHysics (Crespo et al. 2015):
     /// v^{n+1} = v^{n-1} + (dt_{n-1} + dt_n) a^n from one neighbour pass per step.
