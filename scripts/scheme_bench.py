@@ -1,9 +1,11 @@
 """Whole runs of each shipped scene under two time schemes, side by side
-(issue 29: the default scheme's two neighbour passes fused into one).
+(issue 29: the default scheme's two neighbour passes fused into one), or
+under any variants of the case keys (`--variant`).
 
     python3 scripts/scheme_bench.py OUT [--rounds R] [--threads T] [--sph BINARY]
                                         [--schemes symplectic,symplectic_fused]
-                                        [--case NAME:CASE:SET,SET ...]
+                                        [--variant NAME:KEY=VALUE,KEY=VALUE ...]
+                                        [--case NAME:CASE:KEY=VALUE,... ...]
 
 Each round runs every case once with each scheme, the order alternating from
 round to round, so that the shared machine's drift falls on both; prints per
@@ -12,7 +14,9 @@ times (the first scheme over each other) and the particle-steps per second,
 and writes OUT/scheme_bench.csv (one row per run). Default cases: the dam
 break (dx 0.02 m, to t = 0.3 s), the wedge at 5 mm, the drop test at 5 mm (its
 Riemann terms, shifting and Taylor correction) and the two-phase cavity at
-8 mm to t = 0.1 s; three rounds on two threads.
+8 mm to t = 0.1 s; three rounds on two threads. With `--variant` (at least
+two) the variants replace the schemes, e.g. what the air costs:
+`--variant air: --variant no_air:air.enabled=false`.
 """
 import argparse
 import csv
@@ -30,9 +34,8 @@ DEFAULT_CASES = [
 ]
 
 
-def run(sph, case, sets, scheme, out, threads):
-    cmd = [str(sph), "run", str(ROOT / case), "--out", str(out), "--overwrite", "--threads", str(threads),
-           "--set", f"time.scheme={scheme}"]
+def run(sph, case, sets, out, threads):
+    cmd = [str(sph), "run", str(ROOT / case), "--out", str(out), "--overwrite", "--threads", str(threads)]
     for s in sets:
         cmd += ["--set", s]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -49,11 +52,19 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--sph", default=str(ROOT / "target" / "release" / "sph"))
     ap.add_argument("--schemes", default="symplectic,symplectic_fused")
+    ap.add_argument("--variant", action="append", help="NAME:KEY=VALUE,... (instead of --schemes)")
     ap.add_argument("--case", action="append", help="NAME:CASE:KEY=VALUE,... (default: four shipped scenes)")
     args = ap.parse_args()
-    schemes = args.schemes.split(",")
+    if args.variant:
+        variants = {}
+        for spec in args.variant:
+            name, _, sets = spec.partition(":")
+            variants[name] = [x for x in sets.split(",") if x]
+    else:
+        variants = {s: [f"time.scheme={s}"] for s in args.schemes.split(",")}
+    schemes = list(variants)
     if len(schemes) < 2 or args.rounds < 1:
-        raise SystemExit("--schemes: at least two; --rounds: at least one")
+        raise SystemExit("--schemes or --variant: at least two; --rounds: at least one")
     cases = []
     for spec in args.case or DEFAULT_CASES:
         name, case, sets = (spec.split(":") + [""])[:3]
@@ -64,8 +75,8 @@ def main():
         order = schemes if r % 2 == 0 else schemes[::-1]
         for name, case, sets in cases:
             for scheme in order:
-                s = run(args.sph, case, sets, scheme, args.out / f"{name}_{scheme}", args.threads)
-                rows.append({"round": r, "case": name, "scheme": scheme, "wall_s": s["wall_seconds"],
+                s = run(args.sph, case, sets + variants[scheme], args.out / f"{name}_{scheme}", args.threads)
+                rows.append({"round": r, "case": name, "variant": scheme, "wall_s": s["wall_seconds"],
                              "steps": s["steps"], "particles": s["particles"],
                              "particle_steps_per_s": s["particle_steps_per_second"]})
                 print(f"round {r}: {name:<13} {scheme:<17} {s['wall_seconds']:8.2f} s  {s['steps']} steps", flush=True)
@@ -78,14 +89,16 @@ def main():
           + " | " + " | ".join(f"{schemes[0]} / {s}" for s in schemes[1:]) + " |")
     print("|---" * (2 + 2 * len(schemes) - 1) + "|")
     for name, _, _ in cases:
-        wall = {s: statistics.median(x["wall_s"] for x in rows if x["case"] == name and x["scheme"] == s)
+        wall = {s: statistics.median(x["wall_s"] for x in rows if x["case"] == name and x["variant"] == s)
                 for s in schemes}
-        steps = {s: statistics.median(x["steps"] for x in rows if x["case"] == name and x["scheme"] == s)
+        steps = {s: statistics.median(x["steps"] for x in rows if x["case"] == name and x["variant"] == s)
                  for s in schemes}
-        n = next(x["particles"] for x in rows if x["case"] == name)
+        n = "/".join(str(next(x["particles"] for x in rows if x["case"] == name and x["variant"] == s))
+                     for s in schemes)
         print(f"| {name} | {n} | " + " | ".join(f"{wall[s]:.2f} ({steps[s]:.0f})" for s in schemes)
               + " | " + " | ".join(f"{wall[schemes[0]] / wall[s]:.2f}" for s in schemes[1:]) + " |")
-    print(f"\nreproduce: python3 scripts/scheme_bench.py {args.out} --rounds {args.rounds} --threads {args.threads}")
+    extra = "".join(f" --variant {v}" for v in args.variant or []) + "".join(f" --case {c}" for c in args.case or [])
+    print(f"\nreproduce: python3 scripts/scheme_bench.py {args.out} --rounds {args.rounds} --threads {args.threads}{extra}")
 
 
 if __name__ == "__main__":
