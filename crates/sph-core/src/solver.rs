@@ -231,6 +231,13 @@ impl Simulation {
 
     /// Pressure, wall states and the momentum pass on the current cell list.
     fn momentum_terms(&mut self) {
+        self.pressure_and_walls();
+        self.pair_pass();
+    }
+
+    /// Each particle's pressure (its phase's law, sealed air its cavity's),
+    /// the wall states of the wall model, and 1 / rho.
+    fn pressure_and_walls(&mut self) {
         let prm = &self.params;
         let pt = &mut self.particles;
         if let Some(c) = &mut self.cavities {
@@ -320,8 +327,7 @@ impl Simulation {
             .for_each(|(i, rho)| *i = 1.0 / rho);
         // The fused scheme diffuses rho^n (`Fields::rho_diffused`); a wall
         // shows its density of this pass.
-        let fused = prm.scheme == Scheme::SymplecticFused && !self.rho_n.is_empty();
-        if fused {
+        if prm.scheme == Scheme::SymplecticFused && !self.rho_n.is_empty() {
             self.rho_n
                 .par_iter_mut()
                 .zip(pt.rho.par_iter().zip(pt.kind.par_iter()))
@@ -331,6 +337,16 @@ impl Simulation {
                     }
                 });
         }
+    }
+
+    /// The pair pass of the scheme (momentum, or momentum and density in one)
+    /// on the current cell list, with surface tension, the body's load and the
+    /// sealed cavities' uniform push taken out of their air.
+    fn pair_pass(&mut self) {
+        let prm = &self.params;
+        let pt = &mut self.particles;
+        let fused = prm.scheme == Scheme::SymplecticFused && !self.rho_n.is_empty();
+        let kin = self.body.as_ref().map_or(Default::default(), |b| b.kin);
         let fields = Fields {
             pos: &pt.pos,
             vel: &pt.vel,
