@@ -542,13 +542,23 @@ pub fn density_rate(
             dr: drho,
             sh: shift,
         };
-        if out.sh.is_empty() {
-            half_pass::<false, true, NO_SHIFT>(&pairs, cells, out)
-        } else if prm.shifting_correction == ShiftingCorrection::Taylor {
-            half_pass::<false, true, SHIFT_TAYLOR>(&pairs, cells, out)
-        } else {
-            half_pass::<false, true, SHIFT_SUMS>(&pairs, cells, out)
-        }
+        half_pass_with_shifting::<false, true>(&pairs, cells, out)
+    }
+}
+
+/// [`half_pass`] taking shifting's sums along where `out.sh` is not empty,
+/// with the Taylor correction's density gradient where the case has it.
+fn half_pass_with_shifting<const MOMENTUM: bool, const DENSITY: bool>(
+    pairs: &Pairs,
+    cells: &CellList,
+    out: Out,
+) {
+    if out.sh.is_empty() {
+        half_pass::<MOMENTUM, DENSITY, NO_SHIFT>(pairs, cells, out)
+    } else if pairs.prm.shifting_correction == ShiftingCorrection::Taylor {
+        half_pass::<MOMENTUM, DENSITY, SHIFT_TAYLOR>(pairs, cells, out)
+    } else {
+        half_pass::<MOMENTUM, DENSITY, SHIFT_SUMS>(pairs, cells, out)
     }
 }
 
@@ -593,13 +603,7 @@ pub fn forces_and_density(
             dr: drho,
             sh: shift,
         };
-        if out.sh.is_empty() {
-            half_pass::<true, true, NO_SHIFT>(&pairs, cells, out)
-        } else if prm.shifting_correction == ShiftingCorrection::Taylor {
-            half_pass::<true, true, SHIFT_TAYLOR>(&pairs, cells, out)
-        } else {
-            half_pass::<true, true, SHIFT_SUMS>(&pairs, cells, out)
-        }
+        half_pass_with_shifting::<true, true>(&pairs, cells, out)
     }
 }
 

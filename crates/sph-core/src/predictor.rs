@@ -48,14 +48,16 @@ mod tests {
     use super::*;
 
     /// The fused step on the acoustic pair rho' = omega v, v' = -omega rho
-    /// (unit omega), from (1, 0): (rho, v) after `steps` steps of `dt`, with
-    /// the extrapolated predictor or (`extrapolate` false) the plain one.
-    fn oscillate(dt: f64, steps: usize, extrapolate: bool) -> (f64, f64) {
+    /// (unit omega), from (1, 0): (rho, v) after `steps` steps, step k of
+    /// `dt(k)`, with the extrapolated predictor or (`extrapolate` false) the
+    /// plain one.
+    fn oscillate_by(dt: impl Fn(usize) -> f64, steps: usize, extrapolate: bool) -> (f64, f64) {
         let (mut y, mut u) = (1.0, 0.0);
         // The rates at t = 0 stand in for both older passes, as in the solver.
         let (mut dy, mut du) = (u, -y);
         let (mut dy2, mut du2) = (dy, du);
-        for _ in 0..steps {
+        for k in 0..steps {
+            let dt = dt(k);
             if !extrapolate {
                 (dy2, du2) = (dy, du);
             }
@@ -67,6 +69,11 @@ mod tests {
             u += dt * du;
         }
         (y, u)
+    }
+
+    /// The same at a constant step.
+    fn oscillate(dt: f64, steps: usize, extrapolate: bool) -> (f64, f64) {
+        oscillate_by(|_| dt, steps, extrapolate)
     }
 
     #[test]
@@ -121,18 +128,8 @@ mod tests {
     #[test]
     fn a_varying_step_keeps_it_stable() {
         // Steps shortened to 1e-4 of themselves every 50th (output times).
-        let (mut y, mut u) = (1.0f64, 0.0f64);
-        let (mut dy, mut du) = (u, -y);
-        let (mut dy2, mut du2) = (dy, du);
-        for step in 0..20_000 {
-            let dt = if step % 50 == 49 { 0.28e-4 } else { 0.28 };
-            let y_h = y + half_step(dy, dy2, dt);
-            let u_h = u + half_step(du, du2, dt);
-            (dy2, du2) = (dy, du);
-            (dy, du) = (u_h, -y_h);
-            y += dt * dy;
-            u += dt * du;
-        }
+        let dt = |k: usize| if k % 50 == 49 { 0.28e-4 } else { 0.28 };
+        let (y, u) = oscillate_by(dt, 20_000, true);
         assert!((y * y + u * u).sqrt() < 1.0);
     }
 }

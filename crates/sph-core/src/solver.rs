@@ -668,27 +668,39 @@ impl Simulation {
                     *v += a * dt;
                 }
             });
-        if let Some(b) = &mut self.body {
-            b.kick(
-                self.body_force,
-                self.body_moment,
-                self.params.gravity,
-                t0 + half,
-                dt,
-            );
-        }
+        self.kick_body(t0 + half, dt);
         self.drift_positions(half, t0 + dt);
         self.set_body_motion(t0 + dt);
         self.refresh_halo();
         self.density_pass();
         self.drift_density(half);
+        self.end_symplectic_step(dt);
+        Ok(())
+    }
+
+    /// A free body's kick by the water's load of the pass at time `t`
+    /// (the symplectic schemes' mid-step).
+    fn kick_body(&mut self, t: f64, dt: f64) {
+        if let Some(b) = &mut self.body {
+            b.kick(
+                self.body_force,
+                self.body_moment,
+                self.params.gravity,
+                t,
+                dt,
+            );
+        }
+    }
+
+    /// The end of a symplectic step: the damping zones, particle shifting
+    /// (with the sums of the step's pass), the clock.
+    fn end_symplectic_step(&mut self, dt: f64) {
         let prm = &self.params;
         crate::damping::apply(&prm.damping, &mut self.particles, dt, &|k, x| {
             prm.rho_ref(k, x)
         });
         self.shift_particles(dt, true);
         self.time += dt;
-        Ok(())
     }
 
     /// The symplectic step of [`Self::step_symplectic`] in one fused pass
@@ -749,23 +761,10 @@ impl Simulation {
                     *rho = rho_n + d * dt;
                 }
             });
-        if let Some(b) = &mut self.body {
-            b.kick(
-                self.body_force,
-                self.body_moment,
-                self.params.gravity,
-                t0 + half,
-                dt,
-            );
-        }
+        self.kick_body(t0 + half, dt);
         self.drift_positions(half, t0 + dt);
         self.set_body_motion(t0 + dt);
-        let prm = &self.params;
-        crate::damping::apply(&prm.damping, &mut self.particles, dt, &|k, x| {
-            prm.rho_ref(k, x)
-        });
-        self.shift_particles(dt, true);
-        self.time += dt;
+        self.end_symplectic_step(dt);
         Ok(())
     }
 

@@ -234,6 +234,10 @@ fn read_file(path: &Path, files: &[&str]) -> hdf5::Result<Checkpoint> {
         })
         .collect::<hdf5::Result<Vec<Kind>>>()?;
     let members = f.member_names()?;
+    // A scheme's or a model's own arrays, empty where the run has none.
+    let has = |name: &str| members.iter().any(|m| m == name);
+    let opt_v2 = |name: &str| if has(name) { v2(name) } else { Ok(Vec::new()) };
+    let opt_v1 = |name: &str| if has(name) { v1(name) } else { Ok(Vec::new()) };
     let particles = Particles {
         pos: v2("position")?,
         vel: v2("velocity")?,
@@ -244,36 +248,12 @@ fn read_file(path: &Path, files: &[&str]) -> hdf5::Result<Checkpoint> {
         acc: v2("acceleration")?,
         drho: v1("drho")?,
         xsph: v2("xsph")?,
-        vmean: if members.iter().any(|m| m == "velocity_mean") {
-            v2("velocity_mean")?
-        } else {
-            Vec::new()
-        },
-        vel_prev: if members.iter().any(|m| m == "velocity_prev") {
-            v2("velocity_prev")?
-        } else {
-            Vec::new()
-        },
-        rho_prev: if members.iter().any(|m| m == "density_prev") {
-            v1("density_prev")?
-        } else {
-            Vec::new()
-        },
-        acc_prev: if members.iter().any(|m| m == "acceleration_prev") {
-            v2("acceleration_prev")?
-        } else {
-            Vec::new()
-        },
-        drho_prev: if members.iter().any(|m| m == "drho_prev") {
-            v1("drho_prev")?
-        } else {
-            Vec::new()
-        },
-        rho_atm: if members.iter().any(|m| m == "density_atmosphere") {
-            v1("density_atmosphere")?
-        } else {
-            Vec::new()
-        },
+        vmean: opt_v2("velocity_mean")?,
+        vel_prev: opt_v2("velocity_prev")?,
+        rho_prev: opt_v1("density_prev")?,
+        acc_prev: opt_v2("acceleration_prev")?,
+        drho_prev: opt_v1("drho_prev")?,
+        rho_atm: opt_v1("density_atmosphere")?,
     };
     let lim = get_f64s(&f, "limits")?;
     let body = match f.attr("body") {
