@@ -436,8 +436,71 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
                 r#"air.region=[{center=[0.9,0.1],radius=0.05}]"#,
                 "air.region[0]",
             ),
+            (
+                "resolution levels in a two-phase run",
+                "resolution.levels=2",
+                "air: a two-phase run",
+            ),
         ],
     ));
+    // Resolution levels (levels.rs): their number, the zones, and the
+    // physics the variable-resolution pass does not carry yet.
+    let levels = |more: &[&str]| {
+        let mut o = vec!["resolution.levels=3".to_string()];
+        o.extend(more.iter().map(|m| m.to_string()));
+        o
+    };
+    let zone = "resolution.zone=[{level=0,box=[0.4,0.6,0.2,1]}]";
+    v.extend([
+        (
+            "more levels than the most",
+            good.clone(),
+            set("resolution.levels=5"),
+            "resolution.levels",
+        ),
+        (
+            "a zone in a uniform run",
+            good.clone(),
+            set(zone),
+            "resolution.zone[0]",
+        ),
+        (
+            "a zone of the background's level",
+            good.clone(),
+            levels(&["resolution.zone=[{level=2,box=[0.4,0.6,0.2,1]}]"]),
+            "resolution.zone[0].level",
+        ),
+        (
+            "an empty zone box",
+            good.clone(),
+            levels(&["resolution.zone=[{level=0,box=[0.6,0.4,0.2,1]}]"]),
+            "resolution.zone[0].box",
+        ),
+        (
+            "a zero transition band",
+            good.clone(),
+            levels(&[zone, "resolution.transition=0"]),
+            "resolution.transition",
+        ),
+        (
+            "levels with particle shifting",
+            good.clone(),
+            levels(&[zone, "physics.shifting=fickian"]),
+            "physics.shifting",
+        ),
+        (
+            "levels with the fused scheme",
+            good.clone(),
+            levels(&[zone, "time.scheme=symplectic_fused"]),
+            "time.scheme",
+        ),
+        (
+            "levels with Riemann terms",
+            good.clone(),
+            levels(&[zone, "physics.riemann=true"]),
+            "physics.riemann",
+        ),
+    ]);
     v
 }
 

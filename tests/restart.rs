@@ -258,6 +258,20 @@ fn a_resumed_run_with_sealed_adiabatic_air_is_bit_identical() {
     stop_and_resume("restart_air_tank_adiabatic", &case, 31);
 }
 
+/// A run with resolution levels carries each particle's level and
+/// smoothing length (levels.rs): the dam break with its column fine and the
+/// tank beyond it coarse, and a frame's smoothing lengths compared too.
+#[test]
+fn a_resumed_run_with_resolution_levels_is_bit_identical() {
+    let levels = [
+        "resolution.levels=2",
+        "resolution.dx=0.025",
+        "resolution.zone=[{level=0,box=[0,0.8,0,1.6]}]",
+    ];
+    let case = short("dam_break.toml", &DAM_BREAK, &levels);
+    stop_and_resume("restart_db_levels", &case, 37);
+}
+
 #[test]
 fn a_resumed_free_drop_is_bit_identical() {
     let case = short("wedge_drop.toml", &FREE_DROP, &[]);

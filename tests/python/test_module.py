@@ -103,6 +103,25 @@ def test_run_reads_back(short_run):
         res.frame(3)
 
 
+def test_a_run_with_resolution_levels_reads_back(tmp_path):
+    """Each frame of a variable-resolution run holds every particle's
+    smoothing length and its mass, which vary with the level; the summary
+    counts each level; interpolation, which takes one h, refuses it."""
+    res = sph.run(CASES / "pulse_levels.toml", tmp_path / "out",
+                  overrides={"time.end": 0.002, "output.frame_interval": 0.001}, threads=1)
+    f = res.frame(-1)
+    n = res.summary["particles"]
+    assert f["smoothing_length"].shape == (n,)
+    assert sum(res.summary["level_particles"]) == n
+    fluid = f["kind"] == 0
+    h, m = f["smoothing_length"][fluid], f["mass"][fluid]
+    # Three levels: masses 1, 4 and 16 times the finest's.
+    assert np.allclose(sorted(set(np.round(m / m.min()))), [1, 4, 16])
+    assert h.min() == pytest.approx(0.013) and h.max() == pytest.approx(0.052)
+    with pytest.raises(NotImplementedError, match="resolution.levels"):
+        res.interpolate("pressure", [[1.0, 0.15]])
+
+
 def test_xdmf_reads_back_with_meshio(short_run):
     # results.xdmf is XDMF 3: meshio's time-series reader (which refuses XDMF
     # 2) reads every frame's fields, and they are results.h5's.

@@ -164,13 +164,54 @@ impl Monitor for Reporter {
     }
 }
 
+/// `sph check`'s table of resolution levels: each level's spacing and
+/// smoothing length, where it is, and its particles.
+fn print_levels(
+    case: &sph_core::Case,
+    l: &sph_core::levels::Levels,
+    parts: &sph_core::particles::Particles,
+) {
+    let r = &case.resolution;
+    for lv in 0..l.n {
+        let n = parts.level.iter().filter(|&&x| x as usize == lv).count();
+        let zones: Vec<String> = r
+            .zone
+            .iter()
+            .filter(|z| z.level as usize == lv)
+            .map(|z| {
+                let b = z.bounds;
+                format!(
+                    "x {} to {}, y {} to {}",
+                    sig(b[0]),
+                    sig(b[1]),
+                    sig(b[2]),
+                    sig(b[3])
+                )
+            })
+            .collect();
+        let place = if lv + 1 == l.n {
+            "elsewhere".to_string()
+        } else if zones.is_empty() {
+            "no zone".to_string()
+        } else {
+            zones.join("; ")
+        };
+        println!(
+            "level {lv}     dx {} m, h {} m, {n} particles: {place}",
+            sig(r.dx * f64::from(1u32 << lv)),
+            sig(l.h[lv]),
+        );
+    }
+}
+
 fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
     let case = load_case(case_path, set)?;
     for w in case.warnings() {
         eprintln!("warning: {w}");
     }
     let parts = scene::build_particles(&case);
-    let sim = Simulation::new(&case)?;
+    let mut sim = Simulation::new(&case)?;
+    let imbalance = sim.interface_imbalance();
     let prm = &sim.params;
     let (nf, nw) = (parts.count(Kind::Fluid), parts.count(Kind::Wall));
     let steps = case.end_time() / sim.dt;
@@ -198,6 +239,15 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
         case.resolution.h_over_dx,
         prm.kernel.kind
     );
+    if let Some(l) = &prm.levels {
+        print_levels(&case, l, &parts);
+        println!(
+            "interfaces  largest h |grad C| in their bands {:.2e} (0 on a uniform lattice), \
+             after {} relaxation passes (resolution.relax_steps)",
+            imbalance.unwrap_or(0.0),
+            l.relax_steps,
+        );
+    }
     println!(
         "c0          {:.3} m/s (max speed {:.3} m/s x {}{})",
         prm.eos.c0,

@@ -116,6 +116,9 @@ pub struct CellList {
     pub blocks: Vec<u32>,
     /// (cell << 32 | particle) sort keys, kept to reuse their buffer.
     keys: Vec<u64>,
+    /// The widest stencil's half-width in cells, where a pass looks beyond
+    /// SPAN (variable resolution, `levels.rs`; 0: SPAN).
+    pub wide_span: usize,
 }
 
 /// Fewest cell rows in a block: the pairs that cross a block's edge rows are
@@ -184,7 +187,7 @@ impl CellList {
         // into the ring). A symmetry plane's images lie up to one support (SPAN
         // cells) beyond the particles, so the ring is 2 SPAN + 1/2 cells wide.
         self.cell_size = cell_size;
-        let ring = 2 * SPAN;
+        let ring = 2 * SPAN.max(self.wide_span);
         self.origin = lo - Vec2::repeat((ring as f64 + 0.5) * cell_size);
         self.nx = ((hi.x - self.origin.x) / cell_size) as usize + ring + 1;
         self.ny = ((hi.y - self.origin.y) / cell_size) as usize + ring + 1;
@@ -288,6 +291,47 @@ impl CellList {
         }
         if let Some(m) = mirror {
             self.visit_images(pos, x, s2, m, &mut f);
+        }
+        f
+    }
+
+    /// [`Self::visit_neighbours`] over the stencil of `span` cells each way
+    /// (at most `wide_span`) instead of SPAN: variable resolution's coarse
+    /// pairs, which reach farther than the finest level's cells.
+    #[inline]
+    pub fn visit_span<V: Visit>(
+        &self,
+        pos: &[Vec2],
+        x: &Vec2,
+        span: usize,
+        s2: f64,
+        mirror: Option<&Mirror>,
+        mut f: V,
+    ) -> V {
+        debug_assert!(span <= SPAN.max(self.wide_span));
+        let mut each = |centre: &Vec2, image: Option<&Mirror>| {
+            let (c, nx) = (self.cell_index(centre) as usize, self.nx);
+            for k in 0..=2 * span {
+                let c0 = c + k * nx - span * nx;
+                let run = self.start[c0 - span] as usize..self.start[c0 + span + 1] as usize;
+                for (b, p) in pos[run.clone()].iter().enumerate() {
+                    let b = b + run.start;
+                    let r = match image {
+                        None => x - p,
+                        Some(m) => x - m.image(p),
+                    };
+                    let r2 = r.norm_squared();
+                    if r2 < s2 {
+                        f.visit(b, r, r2, image.is_some());
+                    }
+                }
+            }
+        };
+        each(x, None);
+        if let Some(m) = mirror {
+            if (x.x - m.x0).powi(2) < s2 {
+                each(&m.image(x), Some(m));
+            }
         }
         f
     }

@@ -25,7 +25,8 @@
 use crate::cells::{for_blocks, visit_both_each, CellList, Mirror, SplitAt, Visit, VisitHalf};
 use crate::config::{DensityDiffusion, PairLoop, ShiftingCorrection, WallModel};
 use crate::eos::Tait;
-use crate::kernel::WendlandF;
+use crate::kernel::{Kernel, WendlandF};
+use crate::levels::Levels;
 use crate::params::Params;
 use crate::particles::{Kind, Vec2};
 use crate::shifting;
@@ -61,6 +62,8 @@ pub struct Fields<'a> {
     pub ghost: &'a [Vec2],
     /// A wall particle's outward normal (Adami walls; zero otherwise).
     pub wall_normal: &'a [Vec2],
+    /// The levels of a variable-resolution run (None: uniform).
+    pub levels: Option<LevelFields<'a>>,
 }
 
 /// A neighbour's velocity, mirrored for an image.
@@ -89,9 +92,10 @@ fn viscous<const TWO_PHASE: bool>(
     r_ab: &Vec2,
     vv: &Vec2,
     grad: &Vec2,
+    sm: &Smoothing,
 ) -> Vec2 {
     let mut acc = Vec2::zeros();
-    let eta2 = prm.eta2;
+    let (eta2, h) = (sm.eta2, sm.kernel.h);
     // One division serves both terms (their denominators are the same).
     let inv_den = || 1.0 / ((rho_a + rho_b) * (r_ab.norm_squared() + eta2));
     if !TWO_PHASE {
@@ -100,8 +104,7 @@ fn viscous<const TWO_PHASE: bool>(
             acc += viscosity::laminar(m_b, prm.nu, r_ab, vv, grad, inv_den);
         }
         if prm.alpha > 0.0 {
-            acc +=
-                viscosity::artificial(m_b, prm.alpha, prm.eos.c0, prm.h, r_ab, vv, grad, inv_den);
+            acc += viscosity::artificial(m_b, prm.alpha, prm.eos.c0, h, r_ab, vv, grad, inv_den);
         }
     } else {
         let mu = viscosity::harmonic(prm.mu(ka), prm.mu(kb));
@@ -110,10 +113,74 @@ fn viscous<const TWO_PHASE: bool>(
         }
         if prm.alpha > 0.0 {
             let c = 0.5 * (prm.c0_of(ka) + prm.c0_of(kb));
-            acc += viscosity::artificial(m_b, prm.alpha, c, prm.h, r_ab, vv, grad, inv_den());
+            acc += viscosity::artificial(m_b, prm.alpha, c, h, r_ab, vv, grad, inv_den());
         }
     }
     acc
+}
+
+/// The smoothing of a pair: its kernel (of h_ab = (h_a + h_b) / 2 with
+/// variable resolution, `levels.rs`), eta^2 = 0.01 h_ab^2, and h_ab / h,
+/// which scales the density diffusion's delta h c0.
+#[derive(Clone, Copy)]
+pub struct Smoothing {
+    pub kernel: Kernel,
+    pub eta2: f64,
+    pub ratio: f64,
+}
+
+impl Smoothing {
+    /// The run's own (uniform) smoothing.
+    fn uniform(prm: &Params) -> Self {
+        Smoothing {
+            kernel: prm.kernel,
+            eta2: prm.eta2,
+            ratio: 1.0,
+        }
+    }
+
+    /// The smoothing of a pair of smoothing lengths.
+    #[inline(always)]
+    fn of_pair(prm: &Params, lv: &Levels, h_a: f64, h_b: f64) -> Self {
+        let kernel = lv.kernel(h_a, h_b);
+        Smoothing {
+            kernel,
+            eta2: 0.01 * kernel.h * kernel.h,
+            ratio: kernel.h / prm.h,
+        }
+    }
+}
+
+/// What a pass of a variable-resolution run needs besides the fields: the
+/// levels, each particle's smoothing length, and the largest near each
+/// cell (`levels.rs`).
+#[derive(Clone, Copy)]
+pub struct LevelFields<'a> {
+    pub levels: &'a Levels,
+    pub h: &'a [f64],
+    pub near: &'a [f64],
+}
+
+impl LevelFields<'_> {
+    /// The smoothing of the pair (a, b), if they are within its support.
+    #[inline(always)]
+    pub fn pair(&self, prm: &Params, a: usize, b: usize, r2: f64) -> Option<Smoothing> {
+        let (h_a, h_b) = (self.h[a], self.h[b]);
+        let s = h_a + h_b;
+        (r2 < s * s).then(|| Smoothing::of_pair(prm, self.levels, h_a, h_b))
+    }
+
+    /// How far particle a, at `x`, looks.
+    #[inline(always)]
+    pub fn reach(
+        &self,
+        cells: &CellList,
+        a: usize,
+        x: &Vec2,
+        mirror: Option<&Mirror>,
+    ) -> crate::levels::Reach {
+        self.levels.reach(cells, self.near, self.h[a], x, mirror)
+    }
 }
 
 /// Constants of the pair terms, shared by the passes.
@@ -137,6 +204,9 @@ struct Pairs<'a> {
     /// The constants of the pairs taken [`L`] at a time, where the case
     /// allows (`Lanes::of`).
     lanes: Option<Lanes>,
+    /// The uniform smoothing, and the levels of a variable-resolution run.
+    uniform: Smoothing,
+    levels: Option<LevelFields<'a>>,
 }
 
 impl<'a> Pairs<'a> {
@@ -158,6 +228,8 @@ impl<'a> Pairs<'a> {
             grad_rho,
             s2: prm.kernel.support().powi(2),
             lanes: if TWO_PHASE { None } else { Lanes::of(prm) },
+            uniform: Smoothing::uniform(prm),
+            levels: f.levels,
         }
     }
 
@@ -178,6 +250,7 @@ impl<'a> Pairs<'a> {
         r: f64,
         grad: &Vec2,
         m_b: f64,
+        sm: &Smoothing,
     ) -> (Vec2, Vec2) {
         let (prm, f, mirror) = (self.prm, self.f, self.mirror);
         let (ka, va, rho_a, p_a) = (f.kind[a], f.vel[a], f.rho[a], f.p[a]);
@@ -211,13 +284,13 @@ impl<'a> Pairs<'a> {
         // Viscosity: fluid pairs, and walls only when no-slip (ghost velocity).
         if fluid_b {
             let vv = va - seen(&f.vel[b], m, mirror);
-            acc += viscous::<TWO_PHASE>(prm, ka, kb, m_b, rho_a, rho_b, r_ab, &vv, grad);
+            acc += viscous::<TWO_PHASE>(prm, ka, kb, m_b, rho_a, rho_b, r_ab, &vv, grad, sm);
             if self.use_xsph && kb == ka {
-                xs = -xsph::xsph(m_b, rho_a, rho_b, &vv, prm.kernel.w(r));
+                xs = -xsph::xsph(m_b, rho_a, rho_b, &vv, sm.kernel.w(r));
             }
         } else if !prm.slips(kb, &f.pos[b]) {
             let vv = va - seen(&f.ghost[b], m, mirror);
-            acc += viscous::<TWO_PHASE>(prm, ka, ka, m_b, rho_a, rho_b, r_ab, &vv, grad);
+            acc += viscous::<TWO_PHASE>(prm, ka, ka, m_b, rho_a, rho_b, r_ab, &vv, grad, sm);
         }
         (acc, xs)
     }
@@ -235,6 +308,7 @@ impl<'a> Pairs<'a> {
         m: bool,
         r: f64,
         grad: &Vec2,
+        sm: &Smoothing,
     ) -> f64 {
         let (prm, f, mirror) = (self.prm, self.f, self.mirror);
         let (ka, kb) = (f.kind[a], f.kind[b]);
@@ -259,7 +333,7 @@ impl<'a> Pairs<'a> {
             dr += riemann::density(rho_a, rho_b, rho_h, m_b, d.c0_rho0, k);
         }
         if fluid_a && kb == ka {
-            let (dhc, eta2) = (d.delta_h_c0, prm.eta2);
+            let (dhc, eta2) = (d.delta_h_c0 * sm.ratio, sm.eta2);
             let (rho_a, rho_b) = (f.rho_diffused[a], f.rho_diffused[b]);
             match prm.diffusion {
                 DensityDiffusion::None => {}
@@ -351,9 +425,29 @@ impl<'a> Pairs<'a> {
             d: self.diffusivity::<TWO_PHASE>(a),
             dr: 0.0,
         };
-        cells
-            .visit_neighbours(f.pos, &f.pos[a], self.s2, self.mirror, sums)
-            .dr
+        match self.reach(cells, a) {
+            None => cells.visit_neighbours(f.pos, &f.pos[a], self.s2, self.mirror, sums),
+            Some(r) => cells.visit_span(f.pos, &f.pos[a], r.span, r.s2, self.mirror, sums),
+        }
+        .dr
+    }
+
+    /// How far particle a looks in a variable-resolution run (None: the
+    /// uniform support).
+    #[inline(always)]
+    fn reach(&self, cells: &CellList, a: usize) -> Option<crate::levels::Reach> {
+        let l = self.levels?;
+        Some(l.reach(cells, a, &self.f.pos[a], self.mirror))
+    }
+
+    /// The smoothing of the pair (a, b), and whether they are within its
+    /// support.
+    #[inline(always)]
+    fn smoothing(&self, a: usize, b: usize, r2: f64) -> Option<Smoothing> {
+        match self.levels {
+            None => Some(self.uniform),
+            Some(l) => l.pair(self.prm, a, b, r2),
+        }
     }
 
     /// The sums of fluid particle a over its neighbours: acceleration
@@ -375,7 +469,10 @@ impl<'a> Pairs<'a> {
             xs: Vec2::zeros(),
             dr: 0.0,
         };
-        let s = cells.visit_neighbours(f.pos, &f.pos[a], self.s2, self.mirror, sums);
+        let s = match self.reach(cells, a) {
+            None => cells.visit_neighbours(f.pos, &f.pos[a], self.s2, self.mirror, sums),
+            Some(r) => cells.visit_span(f.pos, &f.pos[a], r.span, r.s2, self.mirror, sums),
+        };
         (s.acc + prm.gravity, s.xs * prm.xsph_eps, s.dr)
     }
 }
@@ -398,14 +495,18 @@ impl<const TWO_PHASE: bool, const DENSITY: bool> Visit for FluidSums<'_, '_, TWO
         if b == a && !m {
             return;
         }
+        let Some(sm) = pairs.smoothing(a, b, r2) else {
+            return;
+        };
         let r = r2.sqrt();
-        let fk = pairs.prm.kernel.f(r);
+        let fk = sm.kernel.f(r);
         let grad = r_ab * fk;
-        let (da, dxs) = pairs.momentum::<TWO_PHASE>(a, b, &r_ab, m, r, &grad, pairs.f.mass[b]);
+        let m_b = pairs.f.mass[b];
+        let (da, dxs) = pairs.momentum::<TWO_PHASE>(a, b, &r_ab, m, r, &grad, m_b, &sm);
         self.acc += da;
         self.xs += dxs;
         if DENSITY {
-            self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, r, &grad);
+            self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, r, &grad, &sm);
         }
     }
 }
@@ -426,9 +527,12 @@ impl<const TWO_PHASE: bool> Visit for DensitySum<'_, '_, TWO_PHASE> {
         if (b == a && !m) || (!self.fluid_a && !pairs.f.kind[b].is_fluid()) {
             return;
         }
+        let Some(sm) = pairs.smoothing(a, b, r2) else {
+            return;
+        };
         let r = r2.sqrt();
-        let grad = r_ab * pairs.prm.kernel.f(r);
-        self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, r, &grad);
+        let grad = r_ab * sm.kernel.f(r);
+        self.dr += pairs.density::<TWO_PHASE>(&self.d, a, b, &r_ab, m, r, &grad, &sm);
     }
 }
 
@@ -847,12 +951,13 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
         let (pairs, a) = (self.pairs, self.a);
         if MOMENTUM && self.fluid_a {
             let m_b = pairs.f.mass[b];
-            let (da, dxs) = pairs.momentum::<false>(a, b, r_ab, m, r, grad, m_b);
+            let (da, dxs) = pairs.momentum::<false>(a, b, r_ab, m, r, grad, m_b, &pairs.uniform);
             self.sum_acc += da;
             self.sum_xs += dxs;
         }
         if DENSITY {
-            self.sum_dr += pairs.density::<false>(&pairs.water, a, b, r_ab, m, r, grad);
+            let u = &pairs.uniform;
+            self.sum_dr += pairs.density::<false>(&pairs.water, a, b, r_ab, m, r, grad, u);
         }
     }
 
@@ -862,14 +967,15 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
         let (pairs, a) = (self.pairs, self.a);
         let j = b - self.first;
         let (r_ba, grad_ba) = (-r_ab, -grad);
+        let u = &pairs.uniform;
         if MOMENTUM && pairs.f.kind[b].is_fluid() {
             let m_a = pairs.f.mass[a];
-            let (db, dxs) = pairs.momentum::<false>(b, a, &r_ba, false, r, &grad_ba, m_a);
+            let (db, dxs) = pairs.momentum::<false>(b, a, &r_ba, false, r, &grad_ba, m_a, u);
             self.acc[j] += db;
             self.xs[j] += dxs;
         }
         if DENSITY {
-            self.dr[j] += pairs.density::<false>(&pairs.water, b, a, &r_ba, false, r, &grad_ba);
+            self.dr[j] += pairs.density::<false>(&pairs.water, b, a, &r_ba, false, r, &grad_ba, u);
         }
     }
 
@@ -965,7 +1071,8 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> VisitHalf
         match (self.fluid_a, fluid_b) {
             (true, true) => {
                 if MOMENTUM {
-                    let (u, x) = pairs.momentum::<false>(a, b, &r_ab, false, r, &grad, 1.0);
+                    let (u, x) =
+                        pairs.momentum::<false>(a, b, &r_ab, false, r, &grad, 1.0, &pairs.uniform);
                     let (m_a, m_b) = (pairs.f.mass[a], pairs.f.mass[b]);
                     self.sum_acc += u * m_b;
                     let j = b - self.first;
@@ -988,8 +1095,16 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> VisitHalf
                 self.own(b, &r_ab, false, r, &grad);
                 if DENSITY && dbc {
                     let j = b - self.first;
-                    self.dr[j] +=
-                        pairs.density::<false>(&pairs.water, b, a, &-r_ab, false, r, &-grad);
+                    self.dr[j] += pairs.density::<false>(
+                        &pairs.water,
+                        b,
+                        a,
+                        &-r_ab,
+                        false,
+                        r,
+                        &-grad,
+                        &pairs.uniform,
+                    );
                 }
             }
             (false, true) => {
@@ -1381,19 +1496,23 @@ pub fn body_loads(
 ) -> Vec<(Vec2, f64)> {
     let s2 = prm.kernel.support().powi(2);
     let mirror = prm.mirror.as_ref();
+    let pairs = Pairs::new::<false>(prm, f, &[]);
     own.into_par_iter()
         .filter(|&w| f.kind[w] == Kind::Body)
         .map(|w| {
             let mut fw = Vec2::zeros();
             // Pairs seen from the fluid side: r_fw = x_f - x_w. The body particle's
             // neighbours include images of fluid across the plane, which act on it too.
-            cells.for_each_neighbour(f.pos, &f.pos[w], s2, mirror, |b, r_wf, r2, m| {
+            let visit = |b: usize, r_wf: Vec2, r2: f64, m: bool| {
                 let kf = f.kind[b];
                 if !kf.is_fluid() {
                     return;
                 }
+                let Some(sm) = pairs.smoothing(w, b, r2) else {
+                    return;
+                };
                 let r_fw = -r_wf;
-                let grad = r_fw * prm.kernel.f(r2.sqrt());
+                let grad = r_fw * sm.kernel.f(r2.sqrt());
                 let (m_w, rho_w, rho_f) = (f.mass[w], f.rho[w], f.rho[b]);
                 let p_w = if kf == Kind::Air { f.p_air[w] } else { f.p[w] };
                 // The pair pressure of the fluid's own momentum term (Pairs::momentum).
@@ -1408,13 +1527,19 @@ pub fn body_loads(
                 if !prm.slips(Kind::Body, &f.pos[w]) {
                     let vv = seen(&f.vel[b], m, mirror) - f.ghost[w];
                     a += if prm.air.is_some() {
-                        viscous::<true>(prm, kf, kf, m_w, rho_f, rho_w, &r_fw, &vv, &grad)
+                        viscous::<true>(prm, kf, kf, m_w, rho_f, rho_w, &r_fw, &vv, &grad, &sm)
                     } else {
-                        viscous::<false>(prm, kf, kf, m_w, rho_f, rho_w, &r_fw, &vv, &grad)
+                        viscous::<false>(prm, kf, kf, m_w, rho_f, rho_w, &r_fw, &vv, &grad, &sm)
                     };
                 }
                 fw -= a * f.mass[b];
-            });
+            };
+            match pairs.reach(cells, w) {
+                None => cells.for_each_neighbour(f.pos, &f.pos[w], s2, mirror, visit),
+                Some(r) => {
+                    let _ = cells.visit_span(f.pos, &f.pos[w], r.span, r.s2, mirror, visit);
+                }
+            }
             let r = f.pos[w] - centre;
             (fw, r.x * fw.y - r.y * fw.x)
         })

@@ -16,6 +16,7 @@ pub mod domain;
 pub mod eos;
 pub mod interaction;
 pub mod kernel;
+pub mod levels;
 pub mod outline;
 pub mod params;
 pub mod particles;

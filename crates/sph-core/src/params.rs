@@ -53,6 +53,8 @@ pub struct Params {
     /// tank's inner width and height (to tell a wall particle's side).
     pub free_slip: Vec<crate::config::Side>,
     pub tank: (f64, f64),
+    /// Resolution levels (`levels.rs`); None: a uniform run.
+    pub levels: Option<crate::levels::Levels>,
 }
 
 /// The light phase: its own equation of state and viscosity.
@@ -263,7 +265,12 @@ impl Params {
             cfl_force: case.time.cfl_force,
             cfl_visc: case.time.cfl_visc,
             scheme: case.time.scheme,
-            pair_loop: case.resolution.pair_loop,
+            // The variable-resolution pairs are gathered (`levels.rs`).
+            pair_loop: if case.has_levels() {
+                crate::config::PairLoop::Gather
+            } else {
+                case.resolution.pair_loop
+            },
             verlet_euler_every: case.time.verlet_euler_every,
             max_speed: case.max_speed(),
             damping: crate::damping::zones(case),
@@ -273,6 +280,7 @@ impl Params {
             bounds: Bounds::of(case),
             free_slip: case.tank().free_slip.clone(),
             tank: (case.tank().width, case.tank().height),
+            levels: crate::levels::Levels::of(case),
             air: case.air.as_ref().map(|a| AirPhase {
                 eos: Tait::new(a.rho0, case.air_c0().expect("air is present"), a.gamma),
                 nu: a.nu,

@@ -63,6 +63,12 @@ pub struct Particles {
     /// while its cavity is sealed, negative for the atmosphere's own air
     /// (`cavities.rs`; the adiabatic law of sealed air only, else empty).
     pub rho_atm: Vec<f64>,
+    /// Each particle's resolution level, where the run has more than one
+    /// (`levels.rs`: spacing 2^l dx, smoothing length 2^l h); else empty.
+    pub level: Vec<u8>,
+    /// Each particle's smoothing length, set with its level (`levels.rs`);
+    /// else empty (all have `Params::h`).
+    pub hsml: Vec<f64>,
 }
 
 impl Particles {
@@ -103,6 +109,8 @@ impl Particles {
         self.acc_prev.shrink_to_fit();
         self.drho_prev.shrink_to_fit();
         self.rho_atm.shrink_to_fit();
+        self.level.shrink_to_fit();
+        self.hsml.shrink_to_fit();
     }
 
     /// Heap bytes held by the arrays.
@@ -122,6 +130,8 @@ impl Particles {
             + vec_bytes(&self.acc_prev)
             + vec_bytes(&self.drho_prev)
             + vec_bytes(&self.rho_atm)
+            + vec_bytes(&self.level)
+            + vec_bytes(&self.hsml)
     }
 
     pub fn count(&self, kind: Kind) -> usize {
@@ -155,6 +165,10 @@ impl Particles {
         if !self.rho_atm.is_empty() {
             gather(&mut self.rho_atm, order, &mut scratch.s0);
         }
+        if !self.level.is_empty() {
+            gather(&mut self.level, order, &mut scratch.b0);
+            gather(&mut self.hsml, order, &mut scratch.s0);
+        }
         gather(&mut self.rho, order, &mut scratch.s0);
         gather(&mut self.mass, order, &mut scratch.s0);
         gather(&mut self.drho, order, &mut scratch.s0);
@@ -170,11 +184,16 @@ pub struct Scratch {
     s0: Vec<f64>,
     u0: Vec<u32>,
     k0: Vec<Kind>,
+    b0: Vec<u8>,
 }
 
 impl Scratch {
     pub fn heap_bytes(&self) -> usize {
-        vec_bytes(&self.v0) + vec_bytes(&self.s0) + vec_bytes(&self.u0) + vec_bytes(&self.k0)
+        vec_bytes(&self.v0)
+            + vec_bytes(&self.s0)
+            + vec_bytes(&self.u0)
+            + vec_bytes(&self.k0)
+            + vec_bytes(&self.b0)
     }
 }
 

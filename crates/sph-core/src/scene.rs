@@ -24,10 +24,16 @@ pub fn build_particles(case: &Case) -> Particles {
         margin: 0.5 * dx,
         plane: case.symmetry_plane(),
         tol: 1e-9 * dx,
+        levels: crate::levels::Levels::of(case),
     };
     let prm = crate::params::Params::from_case(case);
     let eos = prm.eos;
     let g_down = (-case.physics.gravity[1]).max(0.0);
+    if case.has_levels() {
+        build_levels(case, &prm, &mut parts);
+        push_body(case, body.as_ref(), &mut parts);
+        return parts.parts;
+    }
     let layer = case.air_layer();
     // The weight of the air layer on the water below it.
     let air_over = |x: f64| match (layer, &prm.air) {
@@ -96,7 +102,9 @@ pub fn build_particles(case: &Case) -> Particles {
     let x0 = if left { -thick } else { 0.0 };
     let x1 = if right { wid + thick } else { wid };
     let wall_mass = eos.rho0 * dx * dx;
-    let mut wall = |p: Vec2| parts.push(Kind::Wall, p, Vec2::zeros(), eos.rho0, wall_mass);
+    let mut wall = |p: Vec2| {
+        parts.push(Kind::Wall, p, Vec2::zeros(), eos.rho0, wall_mass);
+    };
     for k in 0..nl {
         let off = (k as f64 + 0.5) * dx;
         if has(Side::Bottom) {
@@ -114,13 +122,26 @@ pub fn build_particles(case: &Case) -> Particles {
             }
         }
     }
-    if let Some(body) = &body {
-        for p in body.particles(dx, case.body_layers()) {
-            let x = body.keel + crate::body::rotate(p, body.theta);
-            parts.push(Kind::Body, x, body.kin.velocity_at(&x), eos.rho0, wall_mass);
+    push_body(case, body.as_ref(), &mut parts);
+    parts.parts
+}
+
+/// The body's particles, of the finest level where the run has levels.
+fn push_body(case: &Case, body: Option<&crate::body::RigidBody>, parts: &mut Builder) {
+    let Some(body) = body else {
+        return;
+    };
+    let dx = case.resolution.dx;
+    let rho0 = case.fluid.rho0;
+    for p in body.particles(dx, case.body_layers()) {
+        let x = body.keel + crate::body::rotate(p, body.theta);
+        let v = body.kin.velocity_at(&x);
+        if case.has_levels() {
+            parts.push_level(0, Kind::Body, x, v, rho0, rho0 * dx * dx);
+        } else {
+            parts.push(Kind::Body, x, v, rho0, rho0 * dx * dx);
         }
     }
-    parts.parts
 }
 
 /// Collects a scene's particles, dropping as it goes those the scene does not
@@ -135,21 +156,180 @@ struct Builder<'a> {
     margin: f64,
     plane: Option<f64>,
     tol: f64,
+    /// The resolution levels, which give each particle its smoothing length.
+    levels: Option<crate::levels::Levels>,
 }
 
 impl Builder<'_> {
-    fn push(&mut self, kind: Kind, pos: Vec2, vel: Vec2, rho: f64, mass: f64) {
+    /// Keep the particle unless the scene drops it; whether it was kept.
+    fn push(&mut self, kind: Kind, pos: Vec2, vel: Vec2, rho: f64, mass: f64) -> bool {
         if let (true, Some(b)) = (kind.is_fluid(), self.body) {
             if b.height_above_surface(&pos) < self.margin {
-                return;
+                return false;
             }
         }
         let mass = match self.plane {
-            Some(x0) if pos.x < x0 - self.tol => return,
+            Some(x0) if pos.x < x0 - self.tol => return false,
             Some(x0) if pos.x <= x0 + self.tol => 0.5 * mass,
             _ => mass,
         };
         self.parts.push(kind, pos, vel, rho, mass);
+        true
+    }
+
+    /// [`Self::push`] of a particle of resolution level `level`.
+    #[allow(clippy::too_many_arguments)]
+    fn push_level(&mut self, level: u8, kind: Kind, pos: Vec2, vel: Vec2, rho: f64, mass: f64) {
+        if self.push(kind, pos, vel, rho, mass) {
+            let lv = self.levels.as_ref().expect("a scene with levels");
+            self.parts.level.push(level);
+            self.parts.hsml.push(lv.smoothing(level, &pos));
+        }
+    }
+}
+
+/// The cells of a quadtree over the box [x0, x1] x [y0, y1] of `n` = (nx,
+/// ny) cells of the finest level (side s = the span over n, the uniform
+/// lattice's): a cell of level l groups 2^l x 2^l of them, from the box's
+/// lower corner, and is split into four while the case wants a finer level
+/// at its centre (`Case::level_at`) or it does not fit in the box (the last
+/// rows and columns, where the box is not a whole number of coarse cells).
+/// So the levels tile the box with neither gaps nor overlaps, each zone
+/// snapped to the cells of its level. Calls `f(level, centre, (sx, sy))`
+/// for each leaf, with its sides.
+fn quadtree(
+    case: &Case,
+    [x0, x1, y0, y1]: [f64; 4],
+    (nx, ny): (usize, usize),
+    top: u8,
+    f: &mut impl FnMut(u8, Vec2, (f64, f64)),
+) {
+    let (sx, sy) = ((x1 - x0) / nx as f64, (y1 - y0) / ny as f64);
+    let mut stack = Vec::new();
+    let g = 1usize << top;
+    for j in (0..ny).step_by(g) {
+        for i in (0..nx).step_by(g) {
+            stack.push((i, j, top));
+        }
+    }
+    // Depth first, each cell's children in order: the same particles in the
+    // same order on every build.
+    stack.reverse();
+    while let Some((i, j, l)) = stack.pop() {
+        let w = 1usize << l;
+        let fits = i + w <= nx && j + w <= ny;
+        let (cx, cy) = (
+            x0 + (i as f64 + 0.5 * w as f64) * sx,
+            y0 + (j as f64 + 0.5 * w as f64) * sy,
+        );
+        if l == 0 || (fits && case.level_at([cx, cy]) >= l) {
+            let side = (w as f64 * sx, w as f64 * sy);
+            f(l, Vec2::new(cx, cy), side);
+            continue;
+        }
+        let h = w / 2;
+        for (di, dj) in [(h, h), (0, h), (h, 0), (0, 0)] {
+            if i + di < nx && j + dj < ny {
+                stack.push((i + di, j + dj, l - 1));
+            }
+        }
+    }
+}
+
+/// A variable-resolution scene (`levels.rs`): each water block tiled by the
+/// quadtree of its levels, a particle of level l holding the area of its
+/// cell (spacing 2^l dx); the walls, along each face, by the same tree in
+/// one dimension, `wall_layers` layers of their segment's level thick, the
+/// level that of the water just inside the face. The body's particles are
+/// of the finest level.
+fn build_levels(case: &Case, prm: &crate::params::Params, parts: &mut Builder) {
+    let eos = prm.eos;
+    let top = case.resolution.levels - 1;
+    let dx = case.resolution.dx;
+    let g_down = (-case.physics.gravity[1]).max(0.0);
+    let cells = |a: f64, b: f64| ((b - a) / dx).round().max(1.0) as usize;
+    for w in &case.water {
+        let vel = Vec2::new(w.velocity[0], w.velocity[1]);
+        let n = (cells(w.x[0], w.x[1]), cells(w.y[0], w.y[1]));
+        let bounds = [w.x[0], w.x[1], w.y[0], w.y[1]];
+        quadtree(case, bounds, n, top, &mut |l, at, (sx, sy)| {
+            let p_h = eos.rho0 * g_down * (w.y[1] - at.y);
+            let (dp, du) = case
+                .pulse
+                .as_ref()
+                .map_or((0.0, Vec2::zeros()), |p| pulse(p, &at, &eos));
+            let rho = eos.density(p_h + dp);
+            parts.push_level(l, Kind::Fluid, at, vel + du, rho, rho * sx * sy);
+        });
+    }
+    let tank = case.tank();
+    let (wid, hei) = (tank.width, tank.height);
+    let nl = case.wall_layers();
+    let has = |s: Side| tank.walls.contains(&s);
+    let mut wall = |l: u8, p: Vec2, s: f64| {
+        parts.push_level(l, Kind::Wall, p, Vec2::zeros(), eos.rho0, eos.rho0 * s * s)
+    };
+    // A face of length `len` from `foot(0)`, with `inward` its unit normal
+    // into the tank: segments of 2^l finest ones, split while the water just
+    // inside wants a finer level or the segment does not fit.
+    let mut face = |len: f64, foot: &dyn Fn(f64) -> Vec2, inward: Vec2| {
+        let n = cells(0.0, len);
+        let s0 = len / n as f64;
+        let g = 1usize << top;
+        let mut stack: Vec<(usize, u8)> = (0..n).step_by(g).rev().map(|i| (i, top)).collect();
+        while let Some((i, l)) = stack.pop() {
+            let w = 1usize << l;
+            let (t, s) = ((i as f64 + 0.5 * w as f64) * s0, w as f64 * s0);
+            let inside = foot(t) + inward * (0.25 * s);
+            if l == 0 || (i + w <= n && case.level_at([inside.x, inside.y]) >= l) {
+                for k in 0..nl {
+                    wall(l, foot(t) - inward * ((k as f64 + 0.5) * s), s);
+                }
+                continue;
+            }
+            let h = w / 2;
+            if i + h < n {
+                stack.push((i + h, l - 1));
+            }
+            stack.push((i, l - 1));
+        }
+    };
+    if has(Side::Bottom) {
+        face(wid, &|t| Vec2::new(t, 0.0), Vec2::new(0.0, 1.0));
+    }
+    if has(Side::Top) {
+        face(wid, &|t| Vec2::new(t, hei), Vec2::new(0.0, -1.0));
+    }
+    if has(Side::Left) {
+        face(hei, &|t| Vec2::new(0.0, t), Vec2::new(1.0, 0.0));
+    }
+    if has(Side::Right) {
+        face(hei, &|t| Vec2::new(wid, t), Vec2::new(-1.0, 0.0));
+    }
+    // The corners where two walls meet: a block of nl x nl particles of the
+    // level of the water in the corner.
+    for (sx, sy, x, y) in [
+        (Side::Left, Side::Bottom, 0.0, 0.0),
+        (Side::Right, Side::Bottom, wid, 0.0),
+        (Side::Left, Side::Top, 0.0, hei),
+        (Side::Right, Side::Top, wid, hei),
+    ] {
+        if !(has(sx) && has(sy)) {
+            continue;
+        }
+        let out = Vec2::new(
+            if x > 0.0 { 1.0 } else { -1.0 },
+            if y > 0.0 { 1.0 } else { -1.0 },
+        );
+        let inside = Vec2::new(x, y) - out * (1e-9 * dx);
+        let l = case.level_at([inside.x, inside.y]);
+        let s = dx * f64::from(1u32 << l);
+        for i in 0..nl {
+            for j in 0..nl {
+                let off = Vec2::new(out.x * (i as f64 + 0.5) * s, out.y * (j as f64 + 0.5) * s);
+                wall(l, Vec2::new(x, y) + off, s);
+            }
+        }
     }
 }
 

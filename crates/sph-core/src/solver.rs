@@ -81,6 +81,20 @@ pub struct Simulation {
     domain: Option<Domain>,
     /// Sealed air cavities (`air.cavities = "adiabatic"` only).
     cavities: Option<crate::cavities::Cavities>,
+    /// The largest smoothing length near each cell (variable resolution
+    /// only, `levels.rs`), from the last sort.
+    near: Vec<f64>,
+}
+
+/// The levels of a variable-resolution run, for the passes.
+fn level_fields<'a>(
+    prm: &'a Params,
+    h: &'a [f64],
+    near: &'a [f64],
+) -> Option<interaction::LevelFields<'a>> {
+    prm.levels
+        .as_ref()
+        .map(|levels| interaction::LevelFields { levels, h, near })
 }
 
 impl Simulation {
@@ -102,6 +116,12 @@ impl Simulation {
         let mut case = case.clone();
         case.resolve()?;
         case.validate()?;
+        if comm.is_some() && case.has_levels() {
+            return Err(CaseError::new(
+                "resolution.levels",
+                "a run split between ranks does not take resolution levels yet",
+            ));
+        }
         let params = Params::from_case(&case);
         let particles = scene::build_particles(&case);
         let body = case
@@ -170,7 +190,12 @@ impl Simulation {
             body_moment: 0.0,
             domain,
             cavities,
+            near: Vec::new(),
         };
+        if let Some(l) = &sim.params.levels {
+            sim.cells.wide_span = l.max_span();
+            sim.relax_interfaces(l.relax_steps);
+        }
         // Initial derivatives: the momentum pass sorts and gives |a| for the first dt.
         sim.momentum_pass();
         if sim.params.scheme == Scheme::Symplectic {
@@ -186,6 +211,42 @@ impl Simulation {
         }
         sim.update_dt();
         sim
+    }
+
+    /// Relax the water near the interfaces between resolution levels into
+    /// balance (`levels::Relax`) by `steps` passes, each on a fresh sort;
+    /// a moved particle's density follows the hydrostatic gradient,
+    /// drho = rho0 g . dx / c^2 in the Tait law's terms.
+    fn relax_interfaces(&mut self, steps: usize) {
+        let mut moves = Vec::new();
+        for _ in 0..steps {
+            self.sort_by_cell();
+            crate::levels::Relax::new(&self.params, &self.cells, &self.particles, &self.near)
+                .moves(&mut moves);
+            let (prm, pt) = (&self.params, &mut self.particles);
+            pt.pos
+                .par_iter_mut()
+                .zip(pt.rho.par_iter_mut())
+                .zip(moves.par_iter())
+                .filter(|(_, d)| **d != Vec2::zeros())
+                .for_each(|((x, rho), d)| {
+                    *x += d;
+                    let p = prm.eos.pressure(*rho) + prm.eos.rho0 * prm.gravity.dot(d);
+                    *rho = prm.eos.density(p);
+                });
+        }
+    }
+
+    /// What the relaxation of the interfaces leaves: the largest h |grad C|
+    /// over the water of their bands (`levels::Relax::imbalance`), on a
+    /// fresh sort; None in a uniform run.
+    pub fn interface_imbalance(&mut self) -> Option<f64> {
+        self.params.levels.as_ref()?;
+        self.sort_by_cell();
+        Some(
+            crate::levels::Relax::new(&self.params, &self.cells, &self.particles, &self.near)
+                .imbalance(),
+        )
     }
 
     /// This rank's share of a split run, if it is one.
@@ -216,6 +277,9 @@ impl Simulation {
             self.cells
                 .build(&self.particles.pos, support, &mut self.order);
             self.particles.permute(&self.order, &mut self.scratch);
+            if let Some(l) = &self.params.levels {
+                l.near(&self.cells, &self.particles.hsml, &mut self.near);
+            }
             return;
         };
         // A split run: sorted across the ranks, with the halo; the per-particle
@@ -278,6 +342,7 @@ impl Simulation {
                     &self.pressure,
                     &pt.rho,
                     &kin,
+                    level_fields(prm, &pt.hsml, &self.near),
                     &mut self.wall,
                 );
                 let wall = &self.wall;
@@ -377,6 +442,7 @@ impl Simulation {
             kind: &pt.kind,
             ghost: &self.ghost,
             wall_normal: &self.wall_normal,
+            levels: level_fields(&self.params, &pt.hsml, &self.near),
         };
         match prm.scheme {
             Scheme::Symplectic => {
@@ -485,6 +551,7 @@ impl Simulation {
             kind: &pt.kind,
             ghost: &self.ghost,
             wall_normal: &self.wall_normal,
+            levels: level_fields(&self.params, &pt.hsml, &self.near),
         };
         if self.params.diffusion == DensityDiffusion::Antuono {
             self.grad_rho.resize(pt.len(), Vec2::zeros());
@@ -988,6 +1055,22 @@ impl Simulation {
 
     /// How many particles of each kind the run has (fluid, wall, body, air),
     /// over all ranks of a split run (collective there).
+    /// The particles of each resolution level (one entry, all of them, in
+    /// a uniform run).
+    pub fn level_counts(&self) -> Vec<usize> {
+        let pt = &self.particles;
+        match &self.params.levels {
+            None => vec![self.counts().iter().sum()],
+            Some(l) => {
+                let mut c = vec![0usize; l.n];
+                for i in self.own() {
+                    c[pt.level[i] as usize] += 1;
+                }
+                c
+            }
+        }
+    }
+
     pub fn counts(&self) -> [usize; 4] {
         let pt = &self.particles;
         let mut c = [0usize; 4];
@@ -1029,6 +1112,7 @@ impl Simulation {
                 kind: order.iter().map(|&i| pt.kind[i] as u8).collect(),
                 mass: order.iter().map(|&i| pt.mass[i]).collect(),
                 id: order.iter().map(|&i| pt.id[i]).collect(),
+                h: Vec::new(),
             };
         }
         let mut f = Frame {
@@ -1041,7 +1125,14 @@ impl Simulation {
             kind: vec![0; n],
             mass: vec![0.0; n],
             id: (0..n as u32).collect(),
+            h: Vec::new(),
         };
+        if !pt.hsml.is_empty() {
+            f.h = vec![0.0; n];
+            for i in 0..n {
+                f.h[pt.id[i] as usize] = pt.hsml[i];
+            }
+        }
         for i in 0..n {
             let k = pt.id[i] as usize;
             f.pos[k] = pt.pos[i];
@@ -1285,6 +1376,8 @@ impl Simulation {
         copy(&mut q.acc_prev, &p.acc_prev, &r);
         copy(&mut q.drho_prev, &p.drho_prev, &r);
         copy(&mut q.rho_atm, &p.rho_atm, &r);
+        copy(&mut q.level, &p.level, &r);
+        copy(&mut q.hsml, &p.hsml, &r);
         copy(&mut s.pressure, &self.pressure, &r);
         s.share = self.domain.as_ref().map(|d| d.global_index(r.start));
         s.time = self.time;
@@ -1332,6 +1425,9 @@ impl Simulation {
         }
         if s.particles.rho_atm.len() != self.particles.rho_atm.len() {
             return Err("the saved state and the case disagree on air.cavities".into());
+        }
+        if s.particles.level.len() != self.particles.level.len() {
+            return Err("the saved state and the case disagree on resolution.levels".into());
         }
         for k in [Kind::Fluid, Kind::Wall, Kind::Body, Kind::Air] {
             if s.particles.count(k) != self.particles.count(k) {
@@ -1386,4 +1482,7 @@ pub struct Frame {
     pub kind: Vec<u8>,
     pub mass: Vec<f64>,
     pub id: Vec<u32>,
+    /// Each particle's smoothing length, where the run has resolution
+    /// levels (`levels.rs`); else empty (all have `Params::h`).
+    pub h: Vec<f64>,
 }

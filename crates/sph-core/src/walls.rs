@@ -19,6 +19,7 @@
 
 use crate::body::Kinematics;
 use crate::cells::{CellList, Mirror, Visit};
+use crate::interaction::LevelFields;
 use crate::kernel::Kernel;
 use crate::params::Params;
 use crate::particles::{Kind, Vec2};
@@ -40,6 +41,9 @@ pub struct WallState {
 /// inlined, the dam break's step takes 1 % fewer instructions.
 struct Sums<'a> {
     kernel: Kernel,
+    /// Variable resolution: the smoothing lengths, and the wall particle's.
+    levels: Option<LevelFields<'a>>,
+    w: usize,
     mirror: Option<&'a Mirror>,
     vel: &'a [Vec2],
     kind: &'a [Kind],
@@ -61,7 +65,16 @@ impl Visit for Sums<'_> {
         if !kf.is_fluid() {
             return;
         }
-        let wk = self.kernel.w(r2.sqrt());
+        let wk = match self.levels {
+            None => self.kernel.w(r2.sqrt()),
+            Some(l) => {
+                let (hw, hf) = (l.h[self.w], l.h[f]);
+                if r2 >= (hw + hf) * (hw + hf) {
+                    return;
+                }
+                l.levels.kernel(hw, hf).w(r2.sqrt())
+            }
+        };
         self.svw += match (m, self.mirror) {
             (true, Some(mi)) => mi.image_vel(&self.vel[f]),
             _ => self.vel[f],
@@ -92,6 +105,7 @@ pub fn adami_extrapolate(
     p: &[f64],
     rho: &[f64],
     body: &Kinematics,
+    levels: Option<LevelFields>,
     out: &mut [WallState],
 ) {
     let s2 = prm.kernel.support().powi(2);
@@ -105,6 +119,8 @@ pub fn adami_extrapolate(
         let mirror = prm.mirror.as_ref();
         let sums = Sums {
             kernel: prm.kernel,
+            levels,
+            w,
             mirror,
             vel,
             kind,
@@ -128,7 +144,13 @@ pub fn adami_extrapolate(
             spw_a,
             srw_a,
             ..
-        } = cells.visit_neighbours(pos, &pos[w], s2, mirror, sums);
+        } = match levels {
+            None => cells.visit_neighbours(pos, &pos[w], s2, mirror, sums),
+            Some(l) => {
+                let r = l.reach(cells, w, &pos[w], mirror);
+                cells.visit_span(pos, &pos[w], r.span, r.s2, mirror, sums)
+            }
+        };
         let gw = g - acc_wall;
         // With no water near, the wall shows the air's pressure to both (and the
         // other way round), so a wall is never at zero pressure beside fluid.

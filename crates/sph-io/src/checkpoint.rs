@@ -163,6 +163,14 @@ fn write_file(path: &Path, c: &Checkpoint) -> hdf5::Result<()> {
             .with_data(p.rho_atm.as_slice())
             .create("density_atmosphere")?;
     }
+    if !p.level.is_empty() {
+        f.new_dataset_builder()
+            .with_data(p.level.as_slice())
+            .create("level")?;
+        f.new_dataset_builder()
+            .with_data(p.hsml.as_slice())
+            .create("smoothing_length")?;
+    }
     for (name, v) in [
         ("density", &p.rho),
         ("mass", &p.mass),
@@ -254,6 +262,12 @@ fn read_file(path: &Path, files: &[&str]) -> hdf5::Result<Checkpoint> {
         acc_prev: opt_v2("acceleration_prev")?,
         drho_prev: opt_v1("drho_prev")?,
         rho_atm: opt_v1("density_atmosphere")?,
+        level: if has("level") {
+            f.dataset("level")?.read_raw::<u8>()?
+        } else {
+            Vec::new()
+        },
+        hsml: opt_v1("smoothing_length")?,
     };
     let lim = get_f64s(&f, "limits")?;
     let body = match f.attr("body") {

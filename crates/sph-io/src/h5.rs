@@ -202,6 +202,11 @@ impl H5Writer {
         g.new_dataset_builder().with_data(&f.kind).create("kind")?;
         g.new_dataset_builder().with_data(&f.mass).create("mass")?;
         g.new_dataset_builder().with_data(&f.id).create("id")?;
+        if !f.h.is_empty() {
+            g.new_dataset_builder()
+                .with_data(&f.h)
+                .create("smoothing_length")?;
+        }
         self.n_frames += 1;
         self.file.flush()
     }

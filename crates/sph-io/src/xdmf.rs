@@ -11,6 +11,9 @@ pub struct XdmfFrame {
     pub time: f64,
     pub group: String,
     pub n: usize,
+    /// Whether the frame holds each particle's smoothing length (a run with
+    /// resolution levels).
+    pub smoothing: bool,
 }
 
 pub fn render(h5_name: &str, frames: &[XdmfFrame]) -> String {
@@ -48,7 +51,11 @@ pub fn render(h5_name: &str, frames: &[XdmfFrame]) -> String {
             ("mass", format!("{n}"), "Float", 8, "Scalar"),
             ("kind", format!("{n}"), "UChar", 1, "Scalar"),
             ("id", format!("{n}"), "UInt", 4, "Scalar"),
+            ("smoothing_length", format!("{n}"), "Float", 8, "Scalar"),
         ] {
+            if name == "smoothing_length" && !f.smoothing {
+                continue;
+            }
             let _ = writeln!(
                 s,
                 "    <Attribute Name=\"{name}\" AttributeType=\"{kind}\" Center=\"Node\">"

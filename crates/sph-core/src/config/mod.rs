@@ -8,11 +8,13 @@ use serde::{Deserialize, Serialize};
 
 mod body;
 mod fluid;
+mod levels;
 mod numerics;
 mod physics;
 mod scene;
 pub use body::*;
 pub use fluid::*;
+pub use levels::*;
 pub use numerics::*;
 pub use physics::*;
 pub use scene::*;
@@ -161,6 +163,7 @@ impl Case {
         };
         let dx = self.resolution.dx;
         self.resolution.validate()?;
+        self.validate_levels()?;
         density_band("physics.density_band", self.physics.density_band)?;
         tank.validate(dx)?;
         validate_water(&self.water, tank, dx)?;

@@ -15,6 +15,35 @@ pub struct Resolution {
     /// How a single-phase neighbour pass takes its pairs (`interaction`).
     #[serde(default)]
     pub pair_loop: PairLoop,
+    /// Resolution levels (1: uniform): level l has the spacing 2^l dx and
+    /// the smoothing length 2^l h (`levels.rs`).
+    #[serde(default = "one_level")]
+    pub levels: u8,
+    /// Boxes of the finer levels; elsewhere the particles are of the
+    /// coarsest level.
+    #[serde(default)]
+    pub zone: Vec<super::Zone>,
+    /// Width of the band inside a finer zone where a particle's smoothing
+    /// length rises to the coarser level's at the zone's edge, in units of
+    /// that coarser h (`levels.rs`).
+    #[serde(default = "default_transition")]
+    pub transition: f64,
+    /// Passes relaxing the water near the interfaces between levels into
+    /// balance before the run (`levels::Relax`); 0 (the default): none.
+    #[serde(default = "default_relax_steps")]
+    pub relax_steps: usize,
+}
+
+fn default_relax_steps() -> usize {
+    0
+}
+
+fn default_transition() -> f64 {
+    4.0
+}
+
+fn one_level() -> u8 {
+    1
 }
 
 /// The neighbour loop of the single-phase passes. Both give the same results

@@ -157,6 +157,9 @@ pub struct Summary {
     pub body_particles: usize,
     /// Air particles (two-phase runs; 0 otherwise).
     pub air_particles: usize,
+    /// The particles of each resolution level, finest first (one entry in a
+    /// uniform run).
+    pub level_particles: Vec<usize>,
     pub frames: usize,
     pub wall_seconds: f64,
     pub particle_steps_per_second: f64,
@@ -728,6 +731,7 @@ impl<'a> Run<'a> {
             wall_particles: counts[Kind::Wall as usize],
             body_particles: counts[Kind::Body as usize],
             air_particles: counts[Kind::Air as usize],
+            level_particles: sim.level_counts(),
             frames,
             wall_seconds: self.wall_before + self.started.elapsed().as_secs_f64(),
             particle_steps_per_second,

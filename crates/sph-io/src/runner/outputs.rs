@@ -125,6 +125,7 @@ impl Outputs {
         } else {
             None
         };
+        let smoothing = sim.params.levels.is_some();
         let index = resumed.map_or(Vec::new(), |ck| {
             ck.schedule
                 .frame_times
@@ -134,6 +135,7 @@ impl Outputs {
                     time,
                     group: H5Writer::frame_name(k),
                     n,
+                    smoothing,
                 })
                 .collect()
         });
@@ -162,6 +164,7 @@ impl Outputs {
             time: f.time,
             group: H5Writer::frame_name(self.index.len()),
             n: f.pos.len(),
+            smoothing: !f.h.is_empty(),
         });
         self.write_index()
     }

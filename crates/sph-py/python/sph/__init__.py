@@ -231,8 +231,10 @@ class Results:
         """Frame ``i`` (negative counts from the end) as a dict of numpy arrays.
 
         Keys: ``position`` (n, 2), ``velocity`` (n, 2), ``density`` (n),
-        ``pressure`` (n), ``kind`` (n, uint8: 0 fluid, 1 wall, 2 body) and ``id``
-        (n, uint32). Particles are ordered by id.
+        ``pressure`` (n), ``kind`` (n, uint8: 0 fluid, 1 wall, 2 body, 3 air),
+        ``mass`` (n) and ``id`` (n, uint32), and in a run with resolution
+        levels ``smoothing_length`` (n): each particle's h. Particles are
+        ordered by id.
         """
         with self._open() as f:
             names = self._frame_names(f)
@@ -240,7 +242,10 @@ class Results:
             if not -n <= i < n:
                 raise IndexError(f"frame {i} out of range ({n} frames)")
             g = f["frames"][names[i]]
-            return {name: g[name][()] for name in FRAME_FIELDS}
+            d = {name: g[name][()] for name in FRAME_FIELDS}
+            if "smoothing_length" in g:
+                d["smoothing_length"] = g["smoothing_length"][()]
+            return d
 
     def frame_at(self, t: float) -> Dict[str, np.ndarray]:
         """The frame nearest to simulated time ``t`` (s); see :meth:`frame`."""
@@ -295,6 +300,11 @@ class Results:
 
     def _kernel(self):
         c = self.case_dict()
+        if c.get("resolution", {}).get("levels", 1) > 1:
+            raise NotImplementedError(
+                "resolution.levels > 1: interpolating frames whose smoothing length varies "
+                "per particle is not supported yet (read frame()['smoothing_length'])"
+            )
         return float(self.attrs["h"]), c.get("physics", {}).get("kernel", "wendland")
 
     def interpolate(self, field: str, points, frame: int = -1, method: str = "shepard"):

@@ -1,0 +1,120 @@
+//! Variable resolution: the levels of particle spacing and the zones that
+//! set them (`[resolution]` `levels` and `[[resolution.zone]]`).
+
+use super::{finite, Case, CaseError, DensityDiffusion, Scheme, Shifting};
+use serde::{Deserialize, Serialize};
+
+/// The most levels a case may have: spacings dx, 2 dx, 4 dx, 8 dx.
+pub const MAX_LEVELS: u8 = 4;
+
+/// A box where the particles are of `level` or finer (level 0 is the finest,
+/// spacing `resolution.dx`; level l has 2^l dx). Outside every zone the
+/// particles are of the coarsest level.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Zone {
+    pub level: u8,
+    /// [x0, x1, y0, y1] (m).
+    #[serde(rename = "box")]
+    pub bounds: [f64; 4],
+}
+
+impl Zone {
+    pub fn contains(&self, [x, y]: [f64; 2]) -> bool {
+        let b = &self.bounds;
+        x >= b[0] && x < b[1] && y >= b[2] && y < b[3]
+    }
+}
+
+impl Case {
+    /// Whether the case has more than one resolution level.
+    pub fn has_levels(&self) -> bool {
+        self.resolution.levels > 1
+    }
+
+    /// The resolution levels and their zones: the levels in range, each
+    /// zone a finite box of a finer level than the background, and only
+    /// the physics the variable-resolution pass carries so far (the keys of
+    /// anything else named).
+    pub(super) fn validate_levels(&self) -> Result<(), CaseError> {
+        let r = &self.resolution;
+        if !(1..=MAX_LEVELS).contains(&r.levels) {
+            return Err(CaseError::new(
+                "resolution.levels",
+                format!("must be 1 to {MAX_LEVELS}, got {}", r.levels),
+            ));
+        }
+        for (i, z) in r.zone.iter().enumerate() {
+            let key = format!("resolution.zone[{i}]");
+            if r.levels == 1 {
+                return Err(CaseError::new(
+                    key,
+                    "a zone needs resolution.levels of 2 or more",
+                ));
+            }
+            if z.level + 1 >= r.levels {
+                return Err(CaseError::new(
+                    format!("{key}.level"),
+                    format!(
+                        "must be finer than the background's level {} (0 to {}), got {}",
+                        r.levels - 1,
+                        r.levels - 2,
+                        z.level
+                    ),
+                ));
+            }
+            finite(&format!("{key}.box"), &z.bounds)?;
+            let b = z.bounds;
+            if b[1] <= b[0] || b[3] <= b[2] {
+                return Err(CaseError::new(
+                    format!("{key}.box"),
+                    format!("must be [x0, x1, y0, y1] with x0 < x1 and y0 < y1, got {b:?}"),
+                ));
+            }
+        }
+        if r.levels == 1 {
+            return Ok(());
+        }
+        if !(r.transition.is_finite() && r.transition > 0.0) {
+            return Err(CaseError::new(
+                "resolution.transition",
+                format!("must be a positive number, got {}", r.transition),
+            ));
+        }
+        // What the first increment of variable resolution carries: the
+        // classic single-phase terms in the symplectic scheme, on one process.
+        let refuse = |key: &str, what: String| {
+            Err(CaseError::new(
+                key,
+                format!("{what}: not supported with resolution.levels > 1 yet"),
+            ))
+        };
+        if self.air.as_ref().is_some_and(|a| a.enabled) {
+            return refuse("air", "a two-phase run".into());
+        }
+        if self.physics.shifting != Shifting::None {
+            return refuse("physics.shifting", format!("{:?}", self.physics.shifting));
+        }
+        if self.physics.riemann {
+            return refuse("physics.riemann", "Riemann pair terms".into());
+        }
+        if self.physics.density_diffusion == DensityDiffusion::Antuono {
+            return refuse("physics.density_diffusion", "\"antuono\"".into());
+        }
+        if self.time.scheme != Scheme::Symplectic {
+            return refuse("time.scheme", format!("{:?}", self.time.scheme));
+        }
+        Ok(())
+    }
+
+    /// The level of a point: the finest zone's that holds it, else the
+    /// coarsest.
+    pub fn level_at(&self, p: [f64; 2]) -> u8 {
+        let r = &self.resolution;
+        r.zone
+            .iter()
+            .filter(|z| z.contains(p))
+            .map(|z| z.level)
+            .fold(r.levels.saturating_sub(1), u8::min)
+    }
+}

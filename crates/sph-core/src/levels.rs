@@ -1,0 +1,429 @@
+//! Variable resolution: particles of several spacings in one run.
+//!
+//! Level l has the spacing 2^l dx and the mass rho dx_l^2 of its lattice
+//! (`scene.rs` tiles the water with a quadtree of the zones' levels). Each
+//! particle has its own smoothing length h_a, and a pair takes the kernel of
+//! the mean,
+//!     W_ab = W(r_ab, h_ab),   h_ab = (h_a + h_b) / 2,
+//! so that grad_a W_ab = -grad_b W_ab and the pair terms stay odd in a <-> b:
+//! the pressure and viscous forces conserve momentum across the levels
+//! exactly, as on a uniform lattice (the symmetrised smoothing length of
+//! Hernquist & Katz 1989; Vacondio et al. 2013, CMAME 256, for variable
+//! resolution). The artificial viscosity, the 1/r^2 regulariser and the
+//! density diffusion take h_ab as well.
+//!
+//! Why h ramps: with h jumping by 2 where the spacing does, a particle at the
+//! interface sums grad W of h on one side and of 1.5 h on the other, so
+//! sum_b V_b grad W_ab, zero on a uniform lattice, is not; the symmetric
+//! pressure term then pushes with (p_a + p_b) times it, which at depth is
+//! many times gravity, and a pressure wave crossing the interface is partly
+//! sent back (docs/variable-resolution.md). So a particle's h is its
+//! level's, 2^l h, or more near a coarser level k: h_k at the zone's edge,
+//! falling by h_k / 2 over a band `transition` x h_k wide inside the finer
+//! zone and on at that slope, so that the particles of both levels share one
+//! h at the edge.
+//!
+//! The neighbour search keeps the finest level's cells (side h): a particle
+//! looks as far as the widest pair it can have, h_a + the largest h within
+//! reach of its cell ([`Levels::near`], a running maximum over the cells),
+//! so that a fine particle far from coarse ones scans the uniform stencil.
+//!
+//! Each particle's h is set with its level when the scene is built and then
+//! kept: recomputed from the position every step, h fed a mode in which the
+//! whole column breathed and grew (there are no grad-h terms here, Springel
+//! & Hernquist 2002). A zone's edge on a wall or the symmetry plane borders
+//! no coarser water, and has no band.
+//!
+//! Before the run, where `resolution.relax_steps` asks, [`Relax`] moves the
+//! water of the bands down the gradient of C = sum_b V_b W_ab, which the
+//! mixed lattice has and a uniform one has not, so that the water starts
+//! nearer balance (off by default: on still water it took the imbalance
+//! down twentyfold, but the water drifted as fast; docs/variable-resolution.md).
+//!
+//! This is the first increment of issue 28: particles keep the level they
+//! start with (the zones set it once, when the scene is built).
+
+use crate::cells::{CellList, Mirror, SPAN};
+use crate::config::{Case, Zone};
+use crate::kernel::{Kernel, KernelKind};
+use crate::particles::Vec2;
+use rayon::prelude::*;
+
+/// Levels in a table (`config::MAX_LEVELS`).
+const MAX: usize = crate::config::MAX_LEVELS as usize;
+
+/// The resolved levels of a run with more than one.
+#[derive(Debug, Clone)]
+pub struct Levels {
+    /// How many (2 to `MAX_LEVELS`).
+    pub n: usize,
+    /// Each level's own smoothing length, h 2^l.
+    pub h: [f64; MAX],
+    pub kind: KernelKind,
+    /// The zones, each with the edges that face the tank's inside (x0, x1,
+    /// y0, y1: an edge on or past a wall or the symmetry plane borders no
+    /// coarser water), and the width of the band where h ramps, over the
+    /// coarser level's h.
+    zones: Vec<(Zone, [bool; 4])>,
+    transition: f64,
+    /// The tank's inner width and height: a wall particle takes the h of the
+    /// water just inside its wall.
+    tank: (f64, f64),
+    /// The finest level's cell side (support / SPAN = h for SPAN 2).
+    cell: f64,
+    /// Passes of the interfaces' relaxation before the run ([`relax_moves`]).
+    pub relax_steps: usize,
+}
+
+impl Levels {
+    pub fn of(case: &Case) -> Option<Self> {
+        if !case.has_levels() {
+            return None;
+        }
+        let n = case.resolution.levels as usize;
+        let h0 = case.h();
+        Some(Levels {
+            n,
+            h: std::array::from_fn(|l| h0 * (1u32 << l) as f64),
+            kind: case.physics.kernel,
+            zones: case
+                .resolution
+                .zone
+                .iter()
+                .map(|z| (z.clone(), open_edges(case, z)))
+                .collect(),
+            transition: case.resolution.transition,
+            tank: (case.tank().width, case.tank().height),
+            cell: 2.0 * h0 / SPAN as f64,
+            relax_steps: case.resolution.relax_steps,
+        })
+    }
+
+    /// The smoothing length of a particle of `level` at `x`: its level's,
+    /// or, within `transition` coarser h of a zone's edge where the next
+    /// coarser level begins, up to that level's h at the edge.
+    pub fn smoothing(&self, level: u8, x: &Vec2) -> f64 {
+        let mut h = self.h[level as usize];
+        let tol = 1e-6 * self.h[0];
+        let x = &Vec2::new(
+            x.x.clamp(tol, self.tank.0 - tol),
+            x.y.clamp(tol, self.tank.1 - tol),
+        );
+        // For each coarser level k: the depth of x inside the zones finer
+        // than k (the deepest one holding it: exact for zones that do not
+        // overlap, shallower, so h the larger, where they do).
+        for k in (level as usize + 1)..self.n {
+            let depth = self
+                .zones
+                .iter()
+                .filter(|(z, _)| (z.level as usize) < k && z.contains([x.x, x.y]))
+                .map(|(z, open)| {
+                    let b = z.bounds;
+                    let d = [x.x - b[0], b[1] - x.x, x.y - b[2], b[3] - x.y];
+                    (0..4)
+                        .filter(|&i| open[i])
+                        .map(|i| d[i])
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .fold(0.0, f64::max);
+            // h_k at the edge, falling by h_k / 2 (to the next finer
+            // level's) over the band and on at that slope: continuous, and
+            // nothing deep inside.
+            let hc = self.h[k];
+            let band = self.transition * hc;
+            h = h.max(hc * (1.0 - 0.5 * depth / band));
+        }
+        h
+    }
+
+    /// The kernel of a pair, at h_ab = (h_a + h_b) / 2.
+    #[inline(always)]
+    pub fn kernel(&self, h_a: f64, h_b: f64) -> Kernel {
+        Kernel::new(self.kind, 0.5 * (h_a + h_b))
+    }
+
+    /// The stencil half-width (in cells) of the widest pair, the coarsest
+    /// level's: the cell list's grid keeps twice this many empty cells
+    /// around the particles (a symmetry plane's images).
+    pub fn max_span(&self) -> usize {
+        self.span(2.0 * self.h[self.n - 1])
+    }
+
+    fn span(&self, reach: f64) -> usize {
+        ((reach / self.cell - 1e-9).ceil() as usize).max(SPAN)
+    }
+
+    /// The largest smoothing length within [`Self::max_span`] cells of each
+    /// cell: a running maximum over the cells' own largest, along the rows
+    /// and then along the columns.
+    pub fn near(&self, cells: &CellList, h: &[f64], out: &mut Vec<f64>) {
+        let (nx, ny) = (cells.nx, cells.ny);
+        let own: Vec<f64> = (0..nx * ny)
+            .into_par_iter()
+            .map(|c| {
+                let r = cells.start[c] as usize..cells.start[c + 1] as usize;
+                h[r].iter().copied().fold(0.0, f64::max)
+            })
+            .collect();
+        let s = self.max_span();
+        let mut rows = vec![0.0; nx * ny];
+        rows.par_chunks_mut(nx).enumerate().for_each(|(y, row)| {
+            let src = &own[y * nx..(y + 1) * nx];
+            for (x, o) in row.iter_mut().enumerate() {
+                let (lo, hi) = (x.saturating_sub(s), (x + s).min(nx - 1));
+                *o = src[lo..=hi].iter().copied().fold(0.0, f64::max);
+            }
+        });
+        out.clear();
+        out.resize(nx * ny, 0.0);
+        out.par_chunks_mut(nx).enumerate().for_each(|(y, row)| {
+            let (lo, hi) = (y.saturating_sub(s), (y + s).min(ny - 1));
+            for (x, o) in row.iter_mut().enumerate() {
+                *o = (lo..=hi).map(|yy| rows[yy * nx + x]).fold(0.0, f64::max);
+            }
+        });
+    }
+
+    /// How far particle a (smoothing length `h_a`, at `x`) looks: the reach
+    /// squared and the stencil's half-width in cells, from the largest h
+    /// near its cell (with a symmetry plane, near its image's too).
+    #[inline]
+    pub fn reach(
+        &self,
+        cells: &CellList,
+        near: &[f64],
+        h_a: f64,
+        x: &Vec2,
+        mirror: Option<&Mirror>,
+    ) -> Reach {
+        let mut hn = near[cells.cell_index(x) as usize];
+        if let Some(m) = mirror {
+            if (x.x - m.x0).abs() < 2.0 * self.h[self.n - 1] {
+                hn = hn.max(near[cells.cell_index(&m.image(x)) as usize]);
+            }
+        }
+        let r = h_a + hn.max(h_a);
+        Reach {
+            s2: r * r,
+            span: self.span(r),
+        }
+    }
+}
+
+/// Which edges of a zone face the tank's inside, where coarser water can
+/// be: not one on or past a wall, nor on or past the symmetry plane (whose
+/// images are of the zone's level).
+fn open_edges(case: &Case, z: &Zone) -> [bool; 4] {
+    let t = case.tank();
+    let tol = 1e-9 * case.resolution.dx;
+    let plane = case.symmetry_plane().unwrap_or(f64::NEG_INFINITY);
+    let b = z.bounds;
+    [
+        b[0] > tol && b[0] > plane + tol,
+        b[1] < t.width - tol,
+        b[2] > tol,
+        b[3] < t.height - tol,
+    ]
+}
+
+/// The relaxation of the interfaces before the run: each water particle
+/// with a neighbour of another smoothing length (the interfaces' bands),
+/// whose neighbours all have a full kernel (C = sum_b V_b W_ab > 0.95: no
+/// free surface within reach, whose own grad C is not to be relaxed) moves
+/// down the gradient of C,
+///     dx_a = -beta h_a^2 grad C_a,   grad C_a = sum_b V_b grad_a W_ab,
+/// at most `RELAX_CAP` of its spacing a pass, as particle shifting does
+/// (Lind et al. 2012) but with the water at rest. On a uniform lattice grad
+/// C is zero; where the levels meet it is not, and the symmetric pressure
+/// term pushes with (p_a + p_b) grad C, many times gravity under a deep
+/// column: relaxed, the water starts nearer balance.
+pub struct Relax<'a> {
+    prm: &'a crate::params::Params,
+    cells: &'a CellList,
+    pt: &'a crate::particles::Particles,
+    lf: crate::interaction::LevelFields<'a>,
+    /// Each particle's C (walls: 1).
+    c: Vec<f64>,
+}
+
+impl<'a> Relax<'a> {
+    pub fn new(
+        prm: &'a crate::params::Params,
+        cells: &'a CellList,
+        pt: &'a crate::particles::Particles,
+        near: &'a [f64],
+    ) -> Self {
+        let levels = prm.levels.as_ref().expect("a run with levels");
+        let lf = crate::interaction::LevelFields {
+            levels,
+            h: &pt.hsml,
+            near,
+        };
+        let mut r = Relax {
+            prm,
+            cells,
+            pt,
+            lf,
+            c: Vec::new(),
+        };
+        let c = (0..pt.len())
+            .into_par_iter()
+            .map(|a| r.sums(a).map_or(1.0, |s| s.0))
+            .collect();
+        r.c = c;
+        r
+    }
+
+    /// C, grad C and whether a neighbour has another h, of water particle
+    /// a; None for walls and the body.
+    fn sums(&self, a: usize) -> Option<(f64, Vec2, bool)> {
+        let (pt, mirror) = (self.pt, self.prm.mirror.as_ref());
+        if pt.kind[a] != crate::particles::Kind::Fluid {
+            return None;
+        }
+        let x = pt.pos[a];
+        let r = self.lf.reach(self.cells, a, &x, mirror);
+        let (mut c, mut g, mut mixed) = (0.0, Vec2::zeros(), false);
+        let h_a = pt.hsml[a];
+        let visit = |b: usize, r_ab: Vec2, r2: f64, _: bool| {
+            let Some(sm) = self.lf.pair(self.prm, a, b, r2) else {
+                return;
+            };
+            let v = pt.mass[b] / pt.rho[b];
+            let d = r2.sqrt();
+            c += v * sm.kernel.w(d);
+            g += r_ab * (sm.kernel.f(d) * v);
+            mixed |= (pt.hsml[b] - h_a).abs() > 1e-9 * h_a;
+        };
+        let _ = self
+            .cells
+            .visit_span(&pt.pos, &x, r.span, r.s2, mirror, visit);
+        Some((c, g, mixed))
+    }
+
+    /// grad C of water particle a in an interface's band with no free
+    /// surface within reach; None for any other particle.
+    fn gradient(&self, a: usize) -> Option<Vec2> {
+        let (c, g, mixed) = self.sums(a)?;
+        if !mixed || c < FULL {
+            return None;
+        }
+        let (pt, mirror) = (self.pt, self.prm.mirror.as_ref());
+        let x = pt.pos[a];
+        let r = self.lf.reach(self.cells, a, &x, mirror);
+        let mut full = true;
+        let visit = |b: usize, _: Vec2, r2: f64, _: bool| {
+            if self.lf.pair(self.prm, a, b, r2).is_some() {
+                full &= self.c[b] >= FULL;
+            }
+        };
+        let _ = self
+            .cells
+            .visit_span(&pt.pos, &x, r.span, r.s2, mirror, visit);
+        full.then_some(g)
+    }
+
+    /// Each particle's move of one pass.
+    pub fn moves(&self, out: &mut Vec<Vec2>) {
+        let pt = self.pt;
+        out.clear();
+        out.par_extend((0..pt.len()).into_par_iter().map(|a| {
+            let Some(g) = self.gradient(a) else {
+                return Vec2::zeros();
+            };
+            let h = pt.hsml[a];
+            let d = -g * (RELAX_BETA * h * h);
+            let cap = RELAX_CAP * self.prm.dx * f64::from(1u32 << pt.level[a]);
+            if d.norm() > cap {
+                d * (cap / d.norm())
+            } else {
+                d
+            }
+        }));
+    }
+
+    /// The largest h |grad C| over the particles of the bands: what is left
+    /// to relax.
+    pub fn imbalance(&self) -> f64 {
+        (0..self.pt.len())
+            .into_par_iter()
+            .filter_map(|a| self.gradient(a).map(|g| self.pt.hsml[a] * g.norm()))
+            .reduce(|| 0.0, f64::max)
+    }
+}
+
+/// How far one relaxation pass moves a particle at most, in its level's
+/// spacing, and its coefficient beta.
+const RELAX_CAP: f64 = 0.05;
+const RELAX_BETA: f64 = 0.1;
+/// A kernel sum C above this is a full kernel (a free surface's is about 0.5).
+const FULL: f64 = 0.95;
+
+/// The neighbourhood of one particle in a variable-resolution pass: its
+/// reach squared and the half-width of its stencil in cells.
+#[derive(Clone, Copy)]
+pub struct Reach {
+    pub s2: f64,
+    pub span: usize,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn levels() -> Levels {
+        let text = include_str!("../../../cases/hydrostatic.toml");
+        let mut case: Case = toml::from_str(text).unwrap();
+        case.resolution.levels = 3;
+        case.resolution.dx = 0.005;
+        case.resolution.zone = vec![
+            Zone {
+                level: 1,
+                bounds: [0.2, 0.8, 0.1, 1.0],
+            },
+            Zone {
+                level: 0,
+                bounds: [0.4, 0.6, 0.3, 1.0],
+            },
+            Zone {
+                level: 0,
+                bounds: [0.0, 0.15, 0.2, 1.0],
+            },
+        ];
+        case.resolve().unwrap();
+        case.validate().unwrap();
+        Levels::of(&case).unwrap()
+    }
+
+    /// h is the level's own deep in its zone and the coarser level's at the
+    /// zone's edge, linear between, and never below the level's own.
+    #[test]
+    fn smoothing_ramps_to_the_coarser_level_at_an_edge() {
+        let lv = levels();
+        let (h0, h1, h2) = (lv.h[0], lv.h[1], lv.h[2]);
+        let band1 = lv.transition * h1;
+        // Level 0 deep in its zone, at the edge, and half way in the band.
+        assert_eq!(lv.smoothing(0, &Vec2::new(0.5, 0.45)), h0);
+        assert!((lv.smoothing(0, &Vec2::new(0.4 + 1e-12, 0.45)) - h1).abs() < 1e-9);
+        let half = lv.smoothing(0, &Vec2::new(0.4 + 0.5 * band1, 0.45));
+        assert!((half - 0.5 * (h0 + h1)).abs() < 1e-9, "{half}");
+        // Level 1 at its outer edge takes the background's h.
+        assert!((lv.smoothing(1, &Vec2::new(0.2 + 1e-12, 0.5)) - h2).abs() < 1e-9);
+        // A zone's edge on a wall borders no coarser water: beside it h is
+        // the level's own as far as the open edges allow, less than the
+        // same distance from an open edge.
+        let (wall_side, open_side) = (
+            lv.smoothing(0, &Vec2::new(0.005, 0.6)),
+            lv.smoothing(0, &Vec2::new(0.145, 0.6)),
+        );
+        assert!(
+            wall_side < open_side && open_side > h1,
+            "{wall_side} {open_side}"
+        );
+        // The background keeps its own.
+        assert_eq!(lv.smoothing(2, &Vec2::new(0.05, 0.05)), h2);
+        // A pair's kernel is the same from either side.
+        assert_eq!(lv.kernel(h0, h2).h, lv.kernel(h2, h0).h);
+        assert_eq!(lv.max_span(), 4 * SPAN);
+    }
+}

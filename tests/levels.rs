@@ -1,0 +1,262 @@
+//! Variable resolution (crates/sph-core/src/levels.rs): the pair terms
+//! between levels conserve momentum to round-off, the scene of a case with
+//! levels holds the water's mass and each level's particles where its zone
+//! says, and the outputs carry the levels.
+
+mod common;
+
+use sph_core::{Case, Kind, Simulation, Vec2};
+
+/// A water disc of three levels floating without gravity, far from the
+/// walls, struck by an off-centre pressure pulse: every force on the water is
+/// a pair force between its own particles, so its momentum stays zero.
+const BLOB: &str = r#"
+[tank]
+width = 2.0
+height = 2.0
+
+[[water]]
+x = [0.52, 1.48]
+y = [0.52, 1.32]
+
+[resolution]
+dx = 0.01
+levels = 3
+
+[[resolution.zone]]
+level = 1
+box = [0.6, 1.4, 0.6, 1.3]
+
+[[resolution.zone]]
+level = 0
+box = [0.84, 1.08, 0.82, 1.06]
+
+[physics]
+gravity = [0.0, 0.0]
+alpha = 0.05
+density_diffusion = "fourtakas"
+
+[fluid]
+c0 = 20.0
+
+[pulse]
+shape = "cylinder"
+center = [0.93, 0.85]
+amplitude = 4000.0
+width = 0.08
+
+[time]
+end = 1.0
+"#;
+
+fn blob() -> Case {
+    let dir = common::scratch(&format!("levels_blob_{:?}", std::thread::current().id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("blob.toml");
+    std::fs::write(&path, BLOB).unwrap();
+    sph_io::load_case(&path, &[]).unwrap()
+}
+
+fn momentum(sim: &Simulation) -> (Vec2, f64) {
+    let p = &sim.particles;
+    (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .fold((Vec2::zeros(), 0.0), |(s, a), i| {
+            (s + p.vel[i] * p.mass[i], a + p.vel[i].norm() * p.mass[i])
+        })
+}
+
+/// The pulse sets every level moving (with pairs across both interfaces in
+/// it), and the total momentum stays at round-off of the momentum that
+/// moves: a pair term that took either particle's own h instead of the
+/// pair's h_ab would push the fine side and the coarse side unequally.
+#[test]
+fn pair_terms_between_levels_conserve_momentum() {
+    let mut sim = Simulation::new(&blob()).unwrap();
+    let levels = sim.level_counts();
+    assert!(levels.iter().all(|&n| n > 100), "{levels:?}");
+    for _ in 0..150 {
+        sim.step().unwrap();
+    }
+    let (p, moving) = momentum(&sim);
+    // Every level is moving.
+    let pt = &sim.particles;
+    for l in 0..3u8 {
+        let fastest = (0..pt.len())
+            .filter(|&i| pt.kind[i] == Kind::Fluid && pt.level[i] == l)
+            .map(|i| pt.vel[i].norm())
+            .fold(0.0, f64::max);
+        assert!(fastest > 1e-3, "level {l} still: {fastest:.3e} m/s");
+    }
+    assert!(
+        p.norm() < 1e-12 * moving,
+        "momentum {:.3e} against {moving:.3e} kg m/s moving",
+        p.norm()
+    );
+}
+
+/// The quadtree lattice tiles the water: its mass is the water's area times
+/// the densities it starts with, to round-off; each level's particles are
+/// where the zones put them, on the spacing 2^l dx, with the mass of it; and
+/// each smoothing length lies between its level's h and the coarsest's.
+#[test]
+fn the_scene_of_levels_tiles_the_water() {
+    let case = blob();
+    let parts = sph_core::scene::build_particles(&case);
+    let (dx, h) = (case.resolution.dx, case.h());
+    let fluid: Vec<usize> = (0..parts.len())
+        .filter(|&i| parts.kind[i] == Kind::Fluid)
+        .collect();
+    let volume: f64 = fluid.iter().map(|&i| parts.mass[i] / parts.rho[i]).sum();
+    assert!((volume - 0.96 * 0.8).abs() < 1e-9, "volume {volume}");
+    for &i in &fluid {
+        let (l, x) = (parts.level[i], parts.pos[i]);
+        assert_eq!(l, case.level_at([x.x, x.y]), "particle at {x:?}");
+        let s = dx * f64::from(1u32 << l);
+        assert!((parts.mass[i] / parts.rho[i] - s * s).abs() < 1e-9 * s * s);
+        let hl = h * f64::from(1u32 << l);
+        assert!(parts.hsml[i] >= hl - 1e-12 && parts.hsml[i] <= 4.0 * h + 1e-12);
+    }
+    let deep_fine = fluid
+        .iter()
+        .find(|&&i| (parts.pos[i] - Vec2::new(0.965, 0.945)).norm() < 0.006)
+        .unwrap();
+    assert_eq!(parts.level[*deep_fine], 0);
+    assert!((parts.hsml[*deep_fine] - h).abs() < 1e-12);
+}
+
+/// summary.json counts each level's particles, and each frame of
+/// results.h5 holds every particle's smoothing length.
+#[test]
+fn the_outputs_carry_the_levels() {
+    let mut case = blob();
+    case.time.end = Some(0.002);
+    case.output.frame_interval = Some(0.001);
+    let out = common::run_into("levels_outputs", &case);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let per: Vec<u64> = summary["level_particles"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .collect();
+    assert_eq!(per.len(), 3);
+    assert_eq!(
+        per.iter().sum::<u64>(),
+        summary["particles"].as_u64().unwrap()
+    );
+    let f = hdf5::File::open(out.join("results.h5")).unwrap();
+    let h = f
+        .dataset("frames/000001/smoothing_length")
+        .unwrap()
+        .read_raw::<f64>()
+        .unwrap();
+    assert_eq!(h.len() as u64, summary["particles"].as_u64().unwrap());
+    let h0 = case.h();
+    assert!(h.iter().all(|&x| x >= h0 - 1e-12 && x <= 8.0 * h0 + 1e-12));
+    let xdmf = std::fs::read_to_string(out.join("results.xdmf")).unwrap();
+    assert!(xdmf.contains("smoothing_length"));
+}
+
+/// The pressure at the probe of cases/pulse_levels.toml (x = 1.3 m) in
+/// `file`, with `set`.
+fn pulse_probe(name: &str, file: &str, set: &[&str]) -> Vec<(f64, f64)> {
+    let mut all = vec!["time.end=0.065", "output.probes=[[1.3,0.15]]"];
+    all.extend(set);
+    let out = common::run_into(name, &common::load(file, &all));
+    std::fs::read_to_string(out.join("probes.csv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (v[0], v[1])
+        })
+        .collect()
+}
+
+/// A plane pulse (1 kPa, 8 dx wide) crosses from the finest level into
+/// coarser ones at x = 1.8 m (and x = 2.4 m with three levels, as
+/// cases/pulse_levels.toml ships): what comes
+/// back to the probe 0.5 m upstream before the far wall's echo (0.02 to
+/// 0.06 s) is R_p = max |p - p_uniform| / the incident peak, against the
+/// run at the finest spacing everywhere (the damping tests' definition).
+/// The issue asks R_p < 0.03. Measured: 0.021 (two levels), 0.028 (three);
+/// 0.036 with the smoothing length jumping at the interface (transition
+/// 0.01); docs/variable-resolution.md.
+#[test]
+fn a_pulse_crosses_level_boundaries_with_little_reflection() {
+    let uniform = pulse_probe("levels_pulse_uniform", "pulse.toml", &[]);
+    let incident = uniform
+        .iter()
+        .filter(|r| r.0 < 0.015)
+        .map(|r| r.1.abs())
+        .fold(0.0, f64::max);
+    let at = |t: f64| {
+        let i = uniform
+            .partition_point(|r| r.0 < t)
+            .clamp(1, uniform.len() - 1);
+        let (a, b) = (uniform[i - 1], uniform[i]);
+        a.1 + (b.1 - a.1) * (t - a.0) / (b.0 - a.0)
+    };
+    let two = "resolution.zone=[{level=0,box=[0,1.8,0,0.3]}]";
+    for (name, set) in [
+        ("levels_pulse_two", vec!["resolution.levels=2", two]),
+        ("levels_pulse_three", vec![]),
+    ] {
+        let p = pulse_probe(name, "pulse_levels.toml", &set);
+        // Until the pulse reaches the interface the fine water is the
+        // uniform run's (to 1e-4 of the peak: the pulse's Gaussian tail
+        // reaches the band of the interface sooner).
+        let before = p
+            .iter()
+            .filter(|r| r.0 < 0.016)
+            .map(|r| (r.1 - at(r.0)).abs())
+            .fold(0.0, f64::max);
+        let back = p
+            .iter()
+            .filter(|r| r.0 > 0.02 && r.0 < 0.06)
+            .map(|r| (r.1 - at(r.0)).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "{name}: R_p {:.4}, before the interface {:.2e}",
+            back / incident,
+            before / incident
+        );
+        assert!(
+            before < 1e-4 * incident,
+            "{name}: {before} Pa before the interface"
+        );
+        assert!(back / incident < 0.03, "{name}: R_p {:.4}", back / incident);
+    }
+}
+
+/// Still water 0.48 m deep over three levels (the finest 2 cm): where the
+/// levels meet, C = sum_b V_b W_ab has a gradient that a uniform lattice has
+/// not, and the symmetric pressure term pushes with (p_a + p_b) grad C. The
+/// relaxation before the run (`resolution.relax_steps = 100`) takes the
+/// largest h |grad C| in the interfaces' bands down more than tenfold
+/// (measured 0.046 -> 0.0037 here, 0.053 -> 0.0027 at 1 cm).
+#[test]
+fn relaxation_balances_the_interfaces() {
+    let still = [
+        "water=[{x=[0,1],y=[0,0.48]}]",
+        "resolution.dx=0.02",
+        "resolution.levels=3",
+        "resolution.zone=[{level=1,box=[0.2,0.8,0.16,1]},{level=0,box=[0.36,0.64,0.32,1]}]",
+    ];
+    let imbalance = |steps: &str| {
+        let mut set = still.to_vec();
+        set.push(steps);
+        let mut sim = Simulation::new(&common::load("hydrostatic.toml", &set)).unwrap();
+        sim.interface_imbalance().unwrap()
+    };
+    let (before, after) = (
+        imbalance("resolution.relax_steps=0"),
+        imbalance("resolution.relax_steps=100"),
+    );
+    println!("largest h |grad C| in the bands: {before:.3e} unrelaxed, {after:.3e} relaxed");
+    assert!(before > 0.01, "{before}");
+    assert!(after < 0.1 * before, "{before} -> {after}");
+}
