@@ -141,12 +141,12 @@ impl Smoothing {
 
     /// The smoothing of a pair of smoothing lengths.
     #[inline(always)]
-    fn of_pair(prm: &Params, lv: &Levels, h_a: f64, h_b: f64) -> Self {
+    fn of_pair(lv: &Levels, h_a: f64, h_b: f64) -> Self {
         let kernel = lv.kernel(h_a, h_b);
         Smoothing {
             kernel,
             eta2: 0.01 * kernel.h * kernel.h,
-            ratio: kernel.h / prm.h,
+            ratio: kernel.h * lv.inv_h0(),
         }
     }
 }
@@ -164,10 +164,10 @@ pub struct LevelFields<'a> {
 impl LevelFields<'_> {
     /// The smoothing of the pair (a, b), if they are within its support.
     #[inline(always)]
-    pub fn pair(&self, prm: &Params, a: usize, b: usize, r2: f64) -> Option<Smoothing> {
+    pub fn pair(&self, a: usize, b: usize, r2: f64) -> Option<Smoothing> {
         let (h_a, h_b) = (self.h[a], self.h[b]);
         let s = h_a + h_b;
-        (r2 < s * s).then(|| Smoothing::of_pair(prm, self.levels, h_a, h_b))
+        (r2 < s * s).then(|| Smoothing::of_pair(self.levels, h_a, h_b))
     }
 
     /// How far particle a, at `x`, looks.
@@ -446,7 +446,7 @@ impl<'a> Pairs<'a> {
     fn smoothing(&self, a: usize, b: usize, r2: f64) -> Option<Smoothing> {
         match self.levels {
             None => Some(self.uniform),
-            Some(l) => l.pair(self.prm, a, b, r2),
+            Some(l) => l.pair(a, b, r2),
         }
     }
 

@@ -44,6 +44,23 @@ impl Kernel {
         }
     }
 
+    /// The kernel of the mean smoothing length (h_a + h_b) / 2, with one
+    /// division (variable resolution builds one per pair, `levels.rs`).
+    #[inline(always)]
+    pub fn of_mean(kind: KernelKind, h_a: f64, h_b: f64) -> Self {
+        let sigma = match kind {
+            KernelKind::Wendland => 7.0 / (4.0 * PI),
+            KernelKind::CubicSpline => 10.0 / (7.0 * PI),
+        };
+        let inv_h = 2.0 / (h_a + h_b);
+        Kernel {
+            kind,
+            h: 0.5 * (h_a + h_b),
+            inv_h,
+            norm: sigma * inv_h * inv_h,
+        }
+    }
+
     /// Support radius 2h.
     #[inline]
     pub fn support(&self) -> f64 {

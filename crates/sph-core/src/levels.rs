@@ -71,8 +71,9 @@ pub struct Levels {
     tank: (f64, f64),
     /// The finest level's cell side (support / SPAN = h for SPAN 2).
     cell: f64,
-    /// Passes of the interfaces' relaxation before the run ([`relax_moves`]).
+    /// Passes of the interfaces' relaxation before the run ([`Relax`]).
     pub relax_steps: usize,
+    inv_h0: f64,
 }
 
 impl Levels {
@@ -96,6 +97,7 @@ impl Levels {
             tank: (case.tank().width, case.tank().height),
             cell: 2.0 * h0 / SPAN as f64,
             relax_steps: case.resolution.relax_steps,
+            inv_h0: 1.0 / h0,
         })
     }
 
@@ -136,10 +138,16 @@ impl Levels {
         h
     }
 
+    /// 1 / h of the finest level (the run's own h).
+    #[inline(always)]
+    pub fn inv_h0(&self) -> f64 {
+        self.inv_h0
+    }
+
     /// The kernel of a pair, at h_ab = (h_a + h_b) / 2.
     #[inline(always)]
     pub fn kernel(&self, h_a: f64, h_b: f64) -> Kernel {
-        Kernel::new(self.kind, 0.5 * (h_a + h_b))
+        Kernel::of_mean(self.kind, h_a, h_b)
     }
 
     /// The stencil half-width (in cells) of the widest pair, the coarsest
@@ -286,7 +294,7 @@ impl<'a> Relax<'a> {
         let (mut c, mut g, mut mixed) = (0.0, Vec2::zeros(), false);
         let h_a = pt.hsml[a];
         let visit = |b: usize, r_ab: Vec2, r2: f64, _: bool| {
-            let Some(sm) = self.lf.pair(self.prm, a, b, r2) else {
+            let Some(sm) = self.lf.pair(a, b, r2) else {
                 return;
             };
             let v = pt.mass[b] / pt.rho[b];
@@ -313,7 +321,7 @@ impl<'a> Relax<'a> {
         let r = self.lf.reach(self.cells, a, &x, mirror);
         let mut full = true;
         let visit = |b: usize, _: Vec2, r2: f64, _: bool| {
-            if self.lf.pair(self.prm, a, b, r2).is_some() {
+            if self.lf.pair(a, b, r2).is_some() {
                 full &= self.c[b] >= FULL;
             }
         };
