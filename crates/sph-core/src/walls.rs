@@ -39,7 +39,9 @@ pub struct WallState {
 /// (the water's, and the air's apart), as a neighbour visitor that the loop
 /// inlines (`cells::Visit`): as a closure it was called per neighbour, and
 /// inlined, the dam break's step takes 1 % fewer instructions.
-struct Sums<'a> {
+/// With VARRES (resolution levels) each pair takes its own kernel; compiled
+/// apart so that a uniform run's loop carries no test of it.
+struct Sums<'a, const VARRES: bool> {
     kernel: Kernel,
     /// Variable resolution: the smoothing lengths, and the wall particle's.
     levels: Option<LevelFields<'a>>,
@@ -58,7 +60,49 @@ struct Sums<'a> {
     srw_a: Vec2,
 }
 
-impl Visit for Sums<'_> {
+/// What a wall particle's sums start from.
+struct Start<'a> {
+    kernel: Kernel,
+    w: usize,
+    mirror: Option<&'a Mirror>,
+    vel: &'a [Vec2],
+    kind: &'a [Kind],
+    p: &'a [f64],
+    rho: &'a [f64],
+}
+
+impl<'a, const VARRES: bool> Sums<'a, VARRES> {
+    fn new(s: &Start<'a>, levels: Option<LevelFields<'a>>) -> Self {
+        Sums {
+            kernel: s.kernel,
+            levels,
+            w: s.w,
+            mirror: s.mirror,
+            vel: s.vel,
+            kind: s.kind,
+            p: s.p,
+            rho: s.rho,
+            sw: 0.0,
+            spw: 0.0,
+            srw: Vec2::zeros(),
+            svw: Vec2::zeros(),
+            // The air's sums, kept apart (two-phase runs).
+            sw_a: 0.0,
+            spw_a: 0.0,
+            srw_a: Vec2::zeros(),
+        }
+    }
+
+    /// The water's sums (W, p W, rho r W), v W, and the air's three.
+    #[allow(clippy::type_complexity)]
+    fn totals(self) -> (f64, f64, Vec2, Vec2, f64, f64, Vec2) {
+        (
+            self.sw, self.spw, self.srw, self.svw, self.sw_a, self.spw_a, self.srw_a,
+        )
+    }
+}
+
+impl<const VARRES: bool> Visit for Sums<'_, VARRES> {
     #[inline(always)]
     fn visit(&mut self, f: usize, r_wf: Vec2, r2: f64, m: bool) {
         let kf = self.kind[f];
@@ -66,14 +110,14 @@ impl Visit for Sums<'_> {
             return;
         }
         let wk = match self.levels {
-            None => self.kernel.w(r2.sqrt()),
-            Some(l) => {
+            Some(l) if VARRES => {
                 let (hw, hf) = (l.h[self.w], l.h[f]);
                 if r2 >= (hw + hf) * (hw + hf) {
                     return;
                 }
                 l.levels.kernel(hw, hf).w(r2.sqrt())
             }
+            _ => self.kernel.w(r2.sqrt()),
         };
         self.svw += match (m, self.mirror) {
             (true, Some(mi)) => mi.image_vel(&self.vel[f]),
@@ -117,38 +161,31 @@ pub fn adami_extrapolate(
             Kind::Body => body.acceleration_at(&pos[w]),
         };
         let mirror = prm.mirror.as_ref();
-        let sums = Sums {
+        let start = Start {
             kernel: prm.kernel,
-            levels,
             w,
             mirror,
             vel,
             kind,
             p,
             rho,
-            sw: 0.0,
-            spw: 0.0,
-            srw: Vec2::zeros(),
-            svw: Vec2::zeros(),
-            // The air's sums, kept apart (two-phase runs).
-            sw_a: 0.0,
-            spw_a: 0.0,
-            srw_a: Vec2::zeros(),
         };
-        let Sums {
-            mut sw,
-            mut spw,
-            mut srw,
-            svw,
-            sw_a,
-            spw_a,
-            srw_a,
-            ..
-        } = match levels {
-            None => cells.visit_neighbours(pos, &pos[w], s2, mirror, sums),
+        let (mut sw, mut spw, mut srw, svw, sw_a, spw_a, srw_a) = match levels {
+            None => cells
+                .visit_neighbours(pos, &pos[w], s2, mirror, Sums::<false>::new(&start, None))
+                .totals(),
             Some(l) => {
                 let r = l.reach(cells, w, &pos[w], mirror);
-                cells.visit_span(pos, &pos[w], r.span, r.s2, mirror, sums)
+                cells
+                    .visit_span(
+                        pos,
+                        &pos[w],
+                        r.span,
+                        r.s2,
+                        mirror,
+                        Sums::<true>::new(&start, Some(l)),
+                    )
+                    .totals()
             }
         };
         let gw = g - acc_wall;
