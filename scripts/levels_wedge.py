@@ -31,6 +31,8 @@ parser.add_argument("out_root", nargs="?", type=Path, default=Path("out/levels_w
 parser.add_argument("--dx", type=float, default=0.0025)
 parser.add_argument("--deadrise", type=float, default=30.0)
 parser.add_argument("--rounds", type=int, default=1)
+parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a case key for the run with levels only (its zones, say)")
 args = parser.parse_args()
 
 over = {"resolution.dx": args.dx, "body.deadrise_deg": args.deadrise}
@@ -61,7 +63,8 @@ result = {}
 for r in range(args.rounds):
     for name, case in runs.items():
         out = args.out_root / f"{name}"
-        res = sph.run(ROOT / "cases" / case, out, overrides=over, overwrite=True)
+        sets = [f"{k}={v}" for k, v in over.items()] + (args.set if name == "levels" else [])
+        res = sph.run(ROOT / "cases" / case, out, overrides=sets, overwrite=True)
         walls[name].append(res.summary["wall_seconds"])
         result[name] = (res.summary, measure(out))
 
