@@ -42,15 +42,7 @@ pub struct WallState {
 /// With VARRES (resolution levels) each pair takes its own kernel; compiled
 /// apart so that a uniform run's loop carries no test of it.
 struct Sums<'a, const VARRES: bool> {
-    kernel: Kernel,
-    /// Variable resolution: the smoothing lengths, and the wall particle's.
-    levels: Option<LevelFields<'a>>,
-    w: usize,
-    mirror: Option<&'a Mirror>,
-    vel: &'a [Vec2],
-    kind: &'a [Kind],
-    p: &'a [f64],
-    rho: &'a [f64],
+    c: Start<'a>,
     sw: f64,
     spw: f64,
     srw: Vec2,
@@ -60,9 +52,12 @@ struct Sums<'a, const VARRES: bool> {
     srw_a: Vec2,
 }
 
-/// What a wall particle's sums start from.
+/// What a wall particle's sums read: the wall particle, the fluid's
+/// fields, and with variable resolution the smoothing lengths.
+#[derive(Clone, Copy)]
 struct Start<'a> {
     kernel: Kernel,
+    levels: Option<LevelFields<'a>>,
     w: usize,
     mirror: Option<&'a Mirror>,
     vel: &'a [Vec2],
@@ -72,16 +67,9 @@ struct Start<'a> {
 }
 
 impl<'a, const VARRES: bool> Sums<'a, VARRES> {
-    fn new(s: &Start<'a>, levels: Option<LevelFields<'a>>) -> Self {
+    fn new(c: Start<'a>) -> Self {
         Sums {
-            kernel: s.kernel,
-            levels,
-            w: s.w,
-            mirror: s.mirror,
-            vel: s.vel,
-            kind: s.kind,
-            p: s.p,
-            rho: s.rho,
+            c,
             sw: 0.0,
             spw: 0.0,
             srw: Vec2::zeros(),
@@ -105,25 +93,27 @@ impl<'a, const VARRES: bool> Sums<'a, VARRES> {
 impl<const VARRES: bool> Visit for Sums<'_, VARRES> {
     #[inline(always)]
     fn visit(&mut self, f: usize, r_wf: Vec2, r2: f64, m: bool) {
-        let kf = self.kind[f];
+        let c = &self.c;
+        let kf = c.kind[f];
         if !kf.is_fluid() {
             return;
         }
-        let wk = match self.levels {
+        let wk = match c.levels {
             Some(l) if VARRES => {
-                let (hw, hf) = (l.h[self.w], l.h[f]);
+                let (hw, hf) = (l.h[c.w], l.h[f]);
                 if r2 >= (hw + hf) * (hw + hf) {
                     return;
                 }
                 l.levels.kernel(hw, hf).w(r2.sqrt())
             }
-            _ => self.kernel.w(r2.sqrt()),
+            _ => c.kernel.w(r2.sqrt()),
         };
-        self.svw += match (m, self.mirror) {
-            (true, Some(mi)) => mi.image_vel(&self.vel[f]),
-            _ => self.vel[f],
-        } * wk;
-        let (p, rho) = (self.p[f], self.rho[f]);
+        let v = match (m, c.mirror) {
+            (true, Some(mi)) => mi.image_vel(&c.vel[f]),
+            _ => c.vel[f],
+        };
+        let (p, rho) = (c.p[f], c.rho[f]);
+        self.svw += v * wk;
         if kf == Kind::Air {
             self.sw_a += wk;
             self.spw_a += p * wk;
@@ -163,6 +153,7 @@ pub fn adami_extrapolate(
         let mirror = prm.mirror.as_ref();
         let start = Start {
             kernel: prm.kernel,
+            levels,
             w,
             mirror,
             vel,
@@ -172,19 +163,12 @@ pub fn adami_extrapolate(
         };
         let (mut sw, mut spw, mut srw, svw, sw_a, spw_a, srw_a) = match levels {
             None => cells
-                .visit_neighbours(pos, &pos[w], s2, mirror, Sums::<false>::new(&start, None))
+                .visit_neighbours(pos, &pos[w], s2, mirror, Sums::<false>::new(start))
                 .totals(),
             Some(l) => {
                 let r = l.reach(cells, w, &pos[w], mirror);
                 cells
-                    .visit_span(
-                        pos,
-                        &pos[w],
-                        r.span,
-                        r.s2,
-                        mirror,
-                        Sums::<true>::new(&start, Some(l)),
-                    )
+                    .visit_span(pos, &pos[w], r.span, r.s2, mirror, Sums::<true>::new(start))
                     .totals()
             }
         };
