@@ -746,6 +746,24 @@ fn the_half_pair_loop_matches_the_gather() {
             vec![dam[0], "physics.density_diffusion=antuono"],
             200,
         ),
+        (
+            // Three levels: each particle looks as far as its widest pair,
+            // and the images of the symmetry plane are of mixed levels.
+            "wedge with levels (half, body)",
+            "wedge_varres.toml",
+            vec!["resolution.dx=0.005"],
+            60,
+        ),
+        (
+            "dam break with levels",
+            "dam_break.toml",
+            vec![
+                dam[0],
+                "resolution.levels=3",
+                "resolution.zone=[{level=0,box=[0.0,0.6,0.0,0.6]},{level=1,box=[0.0,0.9,0.0,1.2]}]",
+            ],
+            300,
+        ),
     ];
     for (name, file, sets, steps) in cases {
         let mut gather = sets.clone();

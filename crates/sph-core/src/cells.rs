@@ -412,6 +412,76 @@ impl CellList {
         f
     }
 
+    /// [`Self::visit_half`] for a particle that looks `span` cells each way
+    /// and as far as sqrt(s2) (variable resolution: its reach, `levels.rs`).
+    /// The pair of two particles of one block is taken by the earlier one,
+    /// which finds the later since every reach covers h_a + the largest h
+    /// near a; a pair across blocks is taken from both sides, as there. The
+    /// visitor checks each candidate against the pair's own support.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn visit_half_span<V: VisitHalf>(
+        &self,
+        pos: &[Vec2],
+        a: usize,
+        block: &std::ops::Range<usize>,
+        span: usize,
+        s2: f64,
+        mirror: Option<&Mirror>,
+        outside: bool,
+        mut f: V,
+    ) -> V {
+        debug_assert!(span <= SPAN.max(self.wide_span));
+        let x = &pos[a];
+        let near = |s: usize, e: usize, visit: &mut dyn FnMut(usize, Vec2, f64)| {
+            for (k, p) in pos[s..e.max(s)].iter().enumerate() {
+                let r = x - p;
+                let r2 = r.norm_squared();
+                if r2 < s2 {
+                    visit(s + k, r, r2);
+                }
+            }
+        };
+        let (c, nx) = (self.cell_of[a] as usize, self.nx);
+        for k in 0..=2 * span {
+            let c0 = c + k * nx - span * nx;
+            let (lo, hi) = (
+                self.start[c0 - span] as usize,
+                self.start[c0 + span + 1] as usize,
+            );
+            if outside {
+                near(lo, hi.min(block.start), &mut |b, r, r2| {
+                    f.visit(b, r, r2, false)
+                });
+            }
+            near(lo.max(a + 1), hi.min(block.end), &mut |b, r, r2| {
+                f.visit_both(b, r, r2)
+            });
+            if outside {
+                near(lo.max(block.end), hi, &mut |b, r, r2| {
+                    f.visit(b, r, r2, false)
+                });
+            }
+        }
+        if let (true, Some(m)) = (outside, mirror) {
+            if (x.x - m.x0).powi(2) < s2 {
+                let (c, nx) = (self.cell_index(&m.image(x)) as usize, self.nx);
+                for k in 0..=2 * span {
+                    let c0 = c + k * nx - span * nx;
+                    let run = self.start[c0 - span] as usize..self.start[c0 + span + 1] as usize;
+                    for b in run {
+                        let r = x - m.image(&pos[b]);
+                        let r2 = r.norm_squared();
+                        if r2 < s2 {
+                            f.visit(b, r, r2, true);
+                        }
+                    }
+                }
+            }
+        }
+        f
+    }
+
     pub fn heap_bytes(&self) -> usize {
         use crate::particles::vec_bytes;
         vec_bytes(&self.start)

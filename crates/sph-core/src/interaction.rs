@@ -365,12 +365,21 @@ impl<'a> Pairs<'a> {
     /// continuity m_b v_ab . grad W_ab is m_b times a term even in a <-> b, and
     /// the diffusion terms share one division (`diffusion::molteni_pair`).
     #[inline(always)]
-    fn density_both(&self, a: usize, b: usize, r_ab: &Vec2, r: f64, grad: &Vec2) -> (f64, f64) {
+    #[allow(clippy::too_many_arguments)]
+    fn density_both(
+        &self,
+        a: usize,
+        b: usize,
+        r_ab: &Vec2,
+        r: f64,
+        grad: &Vec2,
+        sm: &Smoothing,
+    ) -> (f64, f64) {
         let (prm, f, d) = (self.prm, self.f, &self.water);
         let (m_a, m_b) = (f.mass[a], f.mass[b]);
         let c = continuity::continuity(1.0, &(f.vel_half[a] - f.vel_half[b]), grad);
         let (rho_a, rho_b) = (f.rho_diffused[a], f.rho_diffused[b]);
-        let (dhc, eta2) = (d.delta_h_c0, prm.eta2);
+        let (dhc, eta2) = (d.delta_h_c0 * sm.ratio, sm.eta2);
         let molteni = |h_ab, h_ba| {
             diffusion::molteni_pair(dhc, rho_a, rho_b, h_ab, h_ba, m_a, m_b, r_ab, grad, eta2)
         };
@@ -553,7 +562,12 @@ pub fn forces(prm: &Params, cells: &CellList, f: &Fields, acc: &mut [Vec2], xsph
             dr: &mut [],
             sh: &mut [],
         };
-        half_pass::<true, false, NO_SHIFT>(&Pairs::new::<false>(prm, f, &[]), cells, out)
+        let pairs = Pairs::new::<false>(prm, f, &[]);
+        if pairs.levels.is_some() {
+            half_pass::<true, false, NO_SHIFT, true>(&pairs, cells, out)
+        } else {
+            half_pass::<true, false, NO_SHIFT, false>(&pairs, cells, out)
+        }
     }
 }
 
@@ -657,12 +671,19 @@ fn half_pass_with_shifting<const MOMENTUM: bool, const DENSITY: bool>(
     cells: &CellList,
     out: Out,
 ) {
-    if out.sh.is_empty() {
-        half_pass::<MOMENTUM, DENSITY, NO_SHIFT>(pairs, cells, out)
+    if pairs.levels.is_some() {
+        // Refused with levels (`config::levels`): shifting.
+        assert!(
+            out.sh.is_empty(),
+            "variable resolution takes no shifting sums"
+        );
+        half_pass::<MOMENTUM, DENSITY, NO_SHIFT, true>(pairs, cells, out)
+    } else if out.sh.is_empty() {
+        half_pass::<MOMENTUM, DENSITY, NO_SHIFT, false>(pairs, cells, out)
     } else if pairs.prm.shifting_correction == ShiftingCorrection::Taylor {
-        half_pass::<MOMENTUM, DENSITY, SHIFT_TAYLOR>(pairs, cells, out)
+        half_pass::<MOMENTUM, DENSITY, SHIFT_TAYLOR, false>(pairs, cells, out)
     } else {
-        half_pass::<MOMENTUM, DENSITY, SHIFT_SUMS>(pairs, cells, out)
+        half_pass::<MOMENTUM, DENSITY, SHIFT_SUMS, false>(pairs, cells, out)
     }
 }
 
@@ -782,7 +803,7 @@ impl SplitAt for Out<'_> {
 /// XSPH velocity of the fluid, with DENSITY the density rate (fluid, and DBC
 /// walls), with SHIFT ([`SHIFT_SUMS`], [`SHIFT_TAYLOR`]) particle shifting's
 /// sums of the water.
-fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>(
+fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const VARRES: bool>(
     pairs: &Pairs,
     cells: &CellList,
     out: Out,
@@ -813,7 +834,7 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>(
             // A wall takes no acceleration, and without DBC no density, but
             // it gives the later fluid of its block their share of the pair.
             let outside = fluid_a || (DENSITY && pairs.dbc);
-            let sums = HalfSums::<MOMENTUM, DENSITY, SHIFT> {
+            let sums = HalfSums::<MOMENTUM, DENSITY, SHIFT, VARRES> {
                 pairs,
                 a,
                 fluid_a,
@@ -832,7 +853,14 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>(
                 lanes_dr: zero,
                 lanes_sh: [zero; 9],
             };
-            let s = cells.visit_half(f.pos, a, &block, pairs.s2, pairs.mirror, outside, sums);
+            let s = match pairs.levels {
+                Some(l) if VARRES => {
+                    let r = l.reach(cells, a, &f.pos[a], pairs.mirror);
+                    let m = pairs.mirror;
+                    cells.visit_half_span(f.pos, a, &block, r.span, r.s2, m, outside, sums)
+                }
+                _ => cells.visit_half(f.pos, a, &block, pairs.s2, pairs.mirror, outside, sums),
+            };
             let sa = s.sum_acc + Vec2::new(s.lanes_ax.reduce_add(), s.lanes_ay.reduce_add());
             let (sx, sd) = (s.sum_xs, s.sum_dr + s.lanes_dr.reduce_add());
             let mut ss = s.sum_sh;
@@ -918,7 +946,14 @@ pub fn bare_half_sum(prm: &Params, cells: &CellList, pos: &[Vec2], out: &mut [f6
 
 /// The sums of particle a in a half-stencil pass, and its block's outputs for
 /// the shares of its later neighbours in the block.
-struct HalfSums<'p, 'a, const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> {
+struct HalfSums<
+    'p,
+    'a,
+    const MOMENTUM: bool,
+    const DENSITY: bool,
+    const SHIFT: u8,
+    const VARRES: bool,
+> {
     pairs: &'p Pairs<'a>,
     a: usize,
     fluid_a: bool,
@@ -942,32 +977,41 @@ struct HalfSums<'p, 'a, const MOMENTUM: bool, const DENSITY: bool, const SHIFT: 
     lanes_sh: [f64x4; 9],
 }
 
-impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
-    HalfSums<'_, '_, MOMENTUM, DENSITY, SHIFT>
+impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const VARRES: bool>
+    HalfSums<'_, '_, MOMENTUM, DENSITY, SHIFT, VARRES>
 {
     /// a's share of the pair with b (a fluid; or a DBC wall with DENSITY).
     #[inline(always)]
-    fn own(&mut self, b: usize, r_ab: &Vec2, m: bool, r: f64, grad: &Vec2) {
+    #[allow(clippy::too_many_arguments)]
+    fn own(&mut self, b: usize, r_ab: &Vec2, m: bool, r: f64, grad: &Vec2, sm: &Smoothing) {
         let (pairs, a) = (self.pairs, self.a);
         if MOMENTUM && self.fluid_a {
             let m_b = pairs.f.mass[b];
-            let (da, dxs) = pairs.momentum::<false>(a, b, r_ab, m, r, grad, m_b, &pairs.uniform);
+            let (da, dxs) = pairs.momentum::<false>(a, b, r_ab, m, r, grad, m_b, sm);
             self.sum_acc += da;
             self.sum_xs += dxs;
         }
         if DENSITY {
-            let u = &pairs.uniform;
-            self.sum_dr += pairs.density::<false>(&pairs.water, a, b, r_ab, m, r, grad, u);
+            self.sum_dr += pairs.density::<false>(&pairs.water, a, b, r_ab, m, r, grad, sm);
+        }
+    }
+
+    /// The smoothing of the pair with b, if b is within its support: the
+    /// run's own, or with levels the pair's (`LevelFields::pair`).
+    #[inline(always)]
+    fn smoothing(&self, b: usize, r2: f64) -> Option<Smoothing> {
+        match self.pairs.levels {
+            Some(l) if VARRES => l.pair(self.a, b, r2),
+            _ => Some(self.pairs.uniform),
         }
     }
 
     /// b's share of the pair with a, added into the block's outputs.
     #[inline(always)]
-    fn theirs(&mut self, b: usize, r_ab: &Vec2, r: f64, grad: &Vec2) {
+    fn theirs(&mut self, b: usize, r_ab: &Vec2, r: f64, grad: &Vec2, u: &Smoothing) {
         let (pairs, a) = (self.pairs, self.a);
         let j = b - self.first;
         let (r_ba, grad_ba) = (-r_ab, -grad);
-        let u = &pairs.uniform;
         if MOMENTUM && pairs.f.kind[b].is_fluid() {
             let m_a = pairs.f.mass[a];
             let (db, dxs) = pairs.momentum::<false>(b, a, &r_ba, false, r, &grad_ba, m_a, u);
@@ -1009,8 +1053,8 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
     }
 }
 
-impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> Visit
-    for HalfSums<'_, '_, MOMENTUM, DENSITY, SHIFT>
+impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const VARRES: bool> Visit
+    for HalfSums<'_, '_, MOMENTUM, DENSITY, SHIFT, VARRES>
 {
     /// A neighbour of another block, or an image: a's share only.
     #[inline(always)]
@@ -1019,18 +1063,21 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> Visit
         if (b == self.a && !m) || !(self.fluid_a || fluid_b) {
             return;
         }
+        let Some(sm) = self.smoothing(b, r2) else {
+            return;
+        };
         let r = r2.sqrt();
-        let fr = self.pairs.prm.kernel.f(r);
+        let fr = sm.kernel.f(r);
         let grad = r_ab * fr;
-        self.own(b, &r_ab, m, r, &grad);
+        self.own(b, &r_ab, m, r, &grad, &sm);
         if SHIFT != NO_SHIFT && self.fluid_a {
             self.shift(b, &r_ab, r, fr, &grad, true, false);
         }
     }
 }
 
-impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> VisitHalf
-    for HalfSums<'_, '_, MOMENTUM, DENSITY, SHIFT>
+impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const VARRES: bool> VisitHalf
+    for HalfSums<'_, '_, MOMENTUM, DENSITY, SHIFT, VARRES>
 {
     // The momentum passes: the density pass alone has too little arithmetic
     // a pair to pay for the lanes that fall outside the support.
@@ -1042,7 +1089,7 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> VisitHalf
     #[inline(always)]
     fn visit_both_run(&mut self, pos: &[Vec2], x: &Vec2, s: usize, e: usize, s2: f64) {
         match self.pairs.lanes {
-            Some(c) if self.fluid_a && e > s && e >= self.first + L => {
+            Some(c) if !VARRES && self.fluid_a && e > s && e >= self.first + L => {
                 let mut k = s;
                 while k < e {
                     self.lanes(&c, pos, x, (k.min(e - L), k), s2);
@@ -1059,8 +1106,11 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> VisitHalf
         let (pairs, a) = (self.pairs, self.a);
         let fluid_b = pairs.f.kind[b].is_fluid();
         let dbc = pairs.dbc;
+        let Some(sm) = self.smoothing(b, r2) else {
+            return;
+        };
         let r = r2.sqrt();
-        let fr = pairs.prm.kernel.f(r);
+        let fr = sm.kernel.f(r);
         let grad = r_ab * fr;
         // (A wall-wall pair has neither share: `shift` then writes nothing,
         // and the compiler drops its terms; a test here measured 0.5 % more
@@ -1071,8 +1121,7 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> VisitHalf
         match (self.fluid_a, fluid_b) {
             (true, true) => {
                 if MOMENTUM {
-                    let (u, x) =
-                        pairs.momentum::<false>(a, b, &r_ab, false, r, &grad, 1.0, &pairs.uniform);
+                    let (u, x) = pairs.momentum::<false>(a, b, &r_ab, false, r, &grad, 1.0, &sm);
                     let (m_a, m_b) = (pairs.f.mass[a], pairs.f.mass[b]);
                     self.sum_acc += u * m_b;
                     let j = b - self.first;
@@ -1085,33 +1134,25 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8> VisitHalf
                     }
                 }
                 if DENSITY {
-                    let (da, db) = pairs.density_both(a, b, &r_ab, r, &grad);
+                    let (da, db) = pairs.density_both(a, b, &r_ab, r, &grad, &sm);
                     self.sum_dr += da;
                     self.dr[b - self.first] += db;
                 }
             }
             // Fluid and wall: the fluid's share, and a DBC wall's density.
             (true, false) => {
-                self.own(b, &r_ab, false, r, &grad);
+                self.own(b, &r_ab, false, r, &grad, &sm);
                 if DENSITY && dbc {
                     let j = b - self.first;
-                    self.dr[j] += pairs.density::<false>(
-                        &pairs.water,
-                        b,
-                        a,
-                        &-r_ab,
-                        false,
-                        r,
-                        &-grad,
-                        &pairs.uniform,
-                    );
+                    self.dr[j] +=
+                        pairs.density::<false>(&pairs.water, b, a, &-r_ab, false, r, &-grad, &sm);
                 }
             }
             (false, true) => {
                 if DENSITY && dbc {
-                    self.own(b, &r_ab, false, r, &grad);
+                    self.own(b, &r_ab, false, r, &grad, &sm);
                 }
-                self.theirs(b, &r_ab, r, &grad);
+                self.theirs(b, &r_ab, r, &grad, &sm);
             }
             (false, false) => {}
         }
@@ -1217,8 +1258,8 @@ impl Lanes {
     }
 }
 
-impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
-    HalfSums<'_, '_, MOMENTUM, DENSITY, SHIFT>
+impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const VARRES: bool>
+    HalfSums<'_, '_, MOMENTUM, DENSITY, SHIFT, VARRES>
 {
     /// One group: the candidates `start..start + L` of fluid particle a, of
     /// which those from `lo` on are a's later neighbours in the block.
@@ -1341,7 +1382,8 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8>
                 let r_ab = Vec2::new(rxs[l], rys[l]);
                 let grad = Vec2::new(gx.to_array()[l], gy.to_array()[l]);
                 let r = r2s[l].sqrt();
-                let (da, db) = self.pairs.density_both(a, start + l, &r_ab, r, &grad);
+                let u = &self.pairs.uniform;
+                let (da, db) = self.pairs.density_both(a, start + l, &r_ab, r, &grad, u);
                 self.sum_dr += da;
                 self.dr[j + l] += db;
             }

@@ -27,6 +27,10 @@
 //! looks as far as the widest pair it can have, h_a + the largest h within
 //! reach of its cell ([`Levels::near`], a running maximum over the cells),
 //! so that a fine particle far from coarse ones scans the uniform stencil.
+//! The half pair loop (`resolution.pair_loop = "half"`) takes each pair of a
+//! block once from its earlier particle, whose reach covers the pair
+//! (`CellList::visit_half_span`): the pair terms are odd in a <-> b, so one
+//! evaluation serves both.
 //!
 //! Each particle's h is set with its level when the scene is built and then
 //! kept: recomputed from the position every step, h fed a mode in which the

@@ -265,12 +265,7 @@ impl Params {
             cfl_force: case.time.cfl_force,
             cfl_visc: case.time.cfl_visc,
             scheme: case.time.scheme,
-            // The variable-resolution pairs are gathered (`levels.rs`).
-            pair_loop: if case.has_levels() {
-                crate::config::PairLoop::Gather
-            } else {
-                case.resolution.pair_loop
-            },
+            pair_loop: case.resolution.pair_loop,
             verlet_euler_every: case.time.verlet_euler_every,
             max_speed: case.max_speed(),
             damping: crate::damping::zones(case),
