@@ -166,32 +166,64 @@ impl Levels {
     }
 
     /// The largest smoothing length within [`Self::max_span`] cells of each
-    /// cell: a running maximum over the cells' own largest, along the rows
-    /// and then along the columns.
-    pub fn near(&self, cells: &CellList, h: &[f64], out: &mut Vec<f64>) {
+    /// cell, into `out`: the cells' own largest, then a running maximum
+    /// along the rows and along the columns, each by van Herk's and Gil &
+    /// Werman's three comparisons a cell (prefix and suffix maxima over
+    /// blocks of the window's width; exact inside the grid, and no smaller
+    /// at its empty margins). `scratch` keeps its buffers between sorts.
+    pub fn near(&self, cells: &CellList, h: &[f64], out: &mut Vec<f64>, scratch: &mut Vec<f64>) {
         let (nx, ny) = (cells.nx, cells.ny);
-        let own: Vec<f64> = (0..nx * ny)
-            .into_par_iter()
-            .map(|c| {
-                let r = cells.start[c] as usize..cells.start[c + 1] as usize;
-                h[r].iter().copied().fold(0.0, f64::max)
-            })
-            .collect();
-        let s = self.max_span();
-        let mut rows = vec![0.0; nx * ny];
-        rows.par_chunks_mut(nx).enumerate().for_each(|(y, row)| {
-            let src = &own[y * nx..(y + 1) * nx];
-            for (x, o) in row.iter_mut().enumerate() {
-                let (lo, hi) = (x.saturating_sub(s), (x + s).min(nx - 1));
-                *o = src[lo..=hi].iter().copied().fold(0.0, f64::max);
-            }
+        let n = nx * ny;
+        let k = 2 * self.max_span() + 1;
+        out.resize(n, 0.0);
+        scratch.resize(3 * n, 0.0);
+        let (own, rest) = scratch.split_at_mut(n);
+        let (pre, suf) = rest.split_at_mut(n);
+        own.par_iter_mut().enumerate().for_each(|(c, o)| {
+            let r = cells.start[c] as usize..cells.start[c + 1] as usize;
+            *o = h[r].iter().copied().fold(0.0, f64::max);
         });
-        out.clear();
-        out.resize(nx * ny, 0.0);
+        // Along the rows: `pre` and `suf` hold the maxima from the start of
+        // each block of k cells and to its end; a window of k cells spans at
+        // most two blocks: max(suf[lo], pre[hi]). The result goes into `out`.
+        (
+            own.par_chunks(nx),
+            pre.par_chunks_mut(nx),
+            suf.par_chunks_mut(nx),
+        )
+            .into_par_iter()
+            .zip(out.par_chunks_mut(nx))
+            .for_each(|((src, pre, suf), dst)| {
+                window_max(src.len(), k, |i| src[i], pre, suf, dst);
+            });
+        // Along the columns, a row at a time: the same over rows of cells.
+        // `own` is free now and takes the prefix maxima.
+        let (rows, cols) = (&*out, &mut *own);
+        let row = |y: usize| y * nx..(y + 1) * nx;
+        for b in (0..ny).step_by(k) {
+            let e = (b + k).min(ny);
+            cols[row(b)].copy_from_slice(&rows[row(b)]);
+            for y in b + 1..e {
+                let (done, now) = cols.split_at_mut(y * nx);
+                let prev = &done[row(y - 1)];
+                for ((o, p), v) in now[..nx].iter_mut().zip(prev).zip(&rows[row(y)]) {
+                    *o = p.max(*v);
+                }
+            }
+            suf[row(e - 1)].copy_from_slice(&rows[row(e - 1)]);
+            for y in (b..e - 1).rev() {
+                let (now, next) = suf.split_at_mut((y + 1) * nx);
+                for ((o, q), v) in now[row(y)].iter_mut().zip(&next[..nx]).zip(&rows[row(y)]) {
+                    *o = q.max(*v);
+                }
+            }
+        }
+        let s = k / 2;
         out.par_chunks_mut(nx).enumerate().for_each(|(y, row)| {
             let (lo, hi) = (y.saturating_sub(s), (y + s).min(ny - 1));
-            for (x, o) in row.iter_mut().enumerate() {
-                *o = (lo..=hi).map(|yy| rows[yy * nx + x]).fold(0.0, f64::max);
+            let (a, b) = (&suf[lo * nx..(lo + 1) * nx], &cols[hi * nx..(hi + 1) * nx]);
+            for ((o, p), q) in row.iter_mut().zip(a).zip(b) {
+                *o = p.max(*q);
             }
         });
     }
@@ -371,6 +403,39 @@ const RELAX_BETA: f64 = 0.1;
 /// A kernel sum C above this is a full kernel (a free surface's is about 0.5).
 const FULL: f64 = 0.95;
 
+/// The maximum of `f` over the window i - k/2 ..= i + k/2 (clipped to
+/// 0..n) of each i into `out`, by the prefix maxima `pre` from the start of
+/// each block of k and the suffix maxima `suf` to its end (van Herk 1992;
+/// Gil & Werman 1993): a window spans at most two blocks. Clipped at the
+/// ends, the window may take in more of its block: never less than the max.
+fn window_max(
+    n: usize,
+    k: usize,
+    f: impl Fn(usize) -> f64,
+    pre: &mut [f64],
+    suf: &mut [f64],
+    out: &mut [f64],
+) {
+    for i in 0..n {
+        pre[i] = if i % k == 0 {
+            f(i)
+        } else {
+            pre[i - 1].max(f(i))
+        };
+    }
+    for i in (0..n).rev() {
+        suf[i] = if (i + 1) % k == 0 || i + 1 == n {
+            f(i)
+        } else {
+            suf[i + 1].max(f(i))
+        };
+    }
+    let s = k / 2;
+    for (i, o) in out.iter_mut().enumerate().take(n) {
+        *o = suf[i.saturating_sub(s)].max(pre[(i + s).min(n - 1)]);
+    }
+}
+
 /// The neighbourhood of one particle in a variable-resolution pass: its
 /// reach squared and the half-width of its stencil in cells.
 #[derive(Clone, Copy)]
@@ -405,6 +470,63 @@ mod tests {
         case.resolve().unwrap();
         case.validate().unwrap();
         Levels::of(&case).unwrap()
+    }
+
+    /// `near` is the largest h within `max_span` cells of each cell, as the
+    /// plain scan of the window finds it.
+    #[test]
+    fn near_is_the_window_maximum() {
+        let lv = levels();
+        let mut cells = CellList::default();
+        cells.wide_span = lv.max_span();
+        // A scattered cloud with smoothing lengths of every level.
+        let n = 3000;
+        let pos: Vec<Vec2> = (0..n)
+            .map(|i| {
+                let t = i as f64;
+                Vec2::new(
+                    (t * 0.618_034).fract() * 0.7,
+                    (t * 0.414_214).fract() * 0.45,
+                )
+            })
+            .collect();
+        let mut order = Vec::new();
+        cells.build(&pos, 2.0 * lv.h[0], &mut order);
+        let h: Vec<f64> = order
+            .iter()
+            .map(|&i| lv.h[(i as usize * 7919) % 3] * (1.0 + 0.01 * (i % 5) as f64))
+            .collect();
+        let (mut near, mut scratch) = (Vec::new(), Vec::new());
+        lv.near(&cells, &h, &mut near, &mut scratch);
+        let (nx, ny, s) = (cells.nx, cells.ny, lv.max_span() as isize);
+        let own = |x: isize, y: isize| {
+            if x < 0 || y < 0 || x >= nx as isize || y >= ny as isize {
+                return 0.0;
+            }
+            let c = y as usize * nx + x as usize;
+            let r = cells.start[c] as usize..cells.start[c + 1] as usize;
+            h[r].iter().copied().fold(0.0, f64::max)
+        };
+        for y in 0..ny as isize {
+            for x in 0..nx as isize {
+                let mut m = 0.0f64;
+                for dy in -s..=s {
+                    for dx in -s..=s {
+                        m = m.max(own(x + dx, y + dy));
+                    }
+                }
+                let got = near[y as usize * nx + x as usize];
+                // Exact where the window lies in the grid; where the grid's
+                // edge clips it (its empty ring), no smaller.
+                let inside = x >= s && y >= s && x + s < nx as isize && y + s < ny as isize;
+                if inside {
+                    assert_eq!(got, m, "cell ({x}, {y})");
+                } else {
+                    assert!(got >= m, "cell ({x}, {y}): {got} < {m}");
+                }
+            }
+        }
+        assert!(near.iter().any(|&v| v > lv.h[1]));
     }
 
     /// h is the level's own deep in its zone and the coarser level's at the

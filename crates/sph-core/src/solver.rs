@@ -84,6 +84,8 @@ pub struct Simulation {
     /// The largest smoothing length near each cell (variable resolution
     /// only, `levels.rs`), from the last sort.
     near: Vec<f64>,
+    /// Buffers of `Levels::near`.
+    near_scratch: Vec<f64>,
 }
 
 /// The levels of a variable-resolution run, for the passes.
@@ -191,6 +193,7 @@ impl Simulation {
             domain,
             cavities,
             near: Vec::new(),
+            near_scratch: Vec::new(),
         };
         if let Some(l) = &sim.params.levels {
             sim.cells.wide_span = l.max_span();
@@ -278,7 +281,8 @@ impl Simulation {
                 .build(&self.particles.pos, support, &mut self.order);
             self.particles.permute(&self.order, &mut self.scratch);
             if let Some(l) = &self.params.levels {
-                l.near(&self.cells, &self.particles.hsml, &mut self.near);
+                let (near, scratch) = (&mut self.near, &mut self.near_scratch);
+                l.near(&self.cells, &self.particles.hsml, near, scratch);
             }
             return;
         };
