@@ -419,7 +419,8 @@ impl CellList {
     /// near a; a pair across blocks is taken from both sides, as there. The
     /// visitor checks each candidate against the pair's own support.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
+    // The visitor takes the index of each candidate, not only its position.
+    #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
     pub fn visit_half_span<V: VisitHalf>(
         &self,
         pos: &[Vec2],
@@ -433,15 +434,9 @@ impl CellList {
     ) -> V {
         debug_assert!(span <= SPAN.max(self.wide_span));
         let x = &pos[a];
-        let near = |s: usize, e: usize, visit: &mut dyn FnMut(usize, Vec2, f64)| {
-            for (k, p) in pos[s..e.max(s)].iter().enumerate() {
-                let r = x - p;
-                let r2 = r.norm_squared();
-                if r2 < s2 {
-                    visit(s + k, r, r2);
-                }
-            }
-        };
+        // Plain loops, not a closure taking the visitor as `dyn FnMut`: that
+        // one was not inlined, and took a call per pair (a quarter of the
+        // step).
         let (c, nx) = (self.cell_of[a] as usize, self.nx);
         for k in 0..=2 * span {
             let c0 = c + k * nx - span * nx;
@@ -450,17 +445,29 @@ impl CellList {
                 self.start[c0 + span + 1] as usize,
             );
             if outside {
-                near(lo, hi.min(block.start), &mut |b, r, r2| {
-                    f.visit(b, r, r2, false)
-                });
+                for b in lo..hi.min(block.start) {
+                    let r = x - pos[b];
+                    let r2 = r.norm_squared();
+                    if r2 < s2 {
+                        f.visit(b, r, r2, false);
+                    }
+                }
             }
-            near(lo.max(a + 1), hi.min(block.end), &mut |b, r, r2| {
-                f.visit_both(b, r, r2)
-            });
+            for b in lo.max(a + 1)..hi.min(block.end) {
+                let r = x - pos[b];
+                let r2 = r.norm_squared();
+                if r2 < s2 {
+                    f.visit_both(b, r, r2);
+                }
+            }
             if outside {
-                near(lo.max(block.end), hi, &mut |b, r, r2| {
-                    f.visit(b, r, r2, false)
-                });
+                for b in lo.max(block.end)..hi {
+                    let r = x - pos[b];
+                    let r2 = r.norm_squared();
+                    if r2 < s2 {
+                        f.visit(b, r, r2, false);
+                    }
+                }
             }
         }
         if let (true, Some(m)) = (outside, mirror) {
