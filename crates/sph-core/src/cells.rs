@@ -453,11 +453,15 @@ impl CellList {
                     }
                 }
             }
-            for b in lo.max(a + 1)..hi.min(block.end) {
-                let r = x - pos[b];
-                let r2 = r.norm_squared();
-                if r2 < s2 {
-                    f.visit_both(b, r, r2);
+            if V::RUNS {
+                f.visit_both_run(pos, x, lo.max(a + 1), hi.min(block.end), s2);
+            } else {
+                for b in lo.max(a + 1)..hi.min(block.end) {
+                    let r = x - pos[b];
+                    let r2 = r.norm_squared();
+                    if r2 < s2 {
+                        f.visit_both(b, r, r2);
+                    }
                 }
             }
             if outside {

@@ -809,6 +809,18 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const V
     out: Out,
 ) {
     let (prm, f) = (pairs.prm, pairs.f);
+    // Each level's lanes, by its own h (variable resolution only).
+    let level_lanes: Vec<(f64, Option<Lanes>)> = match pairs.levels {
+        Some(l) if VARRES && pairs.lanes.is_some() => (0..l.levels.n)
+            .map(|k| {
+                let h = l.levels.h[k];
+                let kernel = l.levels.kernel(h, h);
+                (h, Lanes::of_level(prm, &kernel, h * l.levels.inv_h0()))
+            })
+            .collect(),
+        _ => Vec::new(),
+    };
+    let level_lanes = &level_lanes;
     for_blocks(&cells.blocks, out, &|block, out| {
         // The block's own copy of the field slices and pair constants: read
         // through the shared `&Pairs`, each pointer was loaded again after
@@ -831,6 +843,16 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const V
         let zero = f64x4::ZERO;
         for a in block.clone() {
             let fluid_a = f.kind[a].is_fluid();
+            // With levels, the lanes of a's level where a has its level's
+            // own h (away from the bands), for its neighbours of that h.
+            let (lanes, h_a) = match pairs.levels {
+                Some(l) if VARRES => {
+                    let h_a = l.h[a];
+                    let own = level_lanes.iter().find(|(h, _)| *h == h_a);
+                    (own.and_then(|o| o.1), h_a)
+                }
+                _ => (pairs.lanes, 0.0),
+            };
             // A wall takes no acceleration, and without DBC no density, but
             // it gives the later fluid of its block their share of the pair.
             let outside = fluid_a || (DENSITY && pairs.dbc);
@@ -844,6 +866,8 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const V
                 dr: &mut *dr,
                 sh: &mut *sh,
                 bracket,
+                lanes,
+                h_a,
                 sum_acc: Vec2::zeros(),
                 sum_xs: Vec2::zeros(),
                 sum_dr: 0.0,
@@ -964,6 +988,10 @@ struct HalfSums<
     dr: &'p mut [f64],
     sh: &'p mut [shifting::Sums],
     bracket: shifting::Bracket,
+    /// The lanes' constants for a's pairs (`Pairs::lanes`; with levels,
+    /// its level's if a has its level's own h, `h_a`, else none).
+    lanes: Option<Lanes>,
+    h_a: f64,
     sum_acc: Vec2,
     sum_xs: Vec2,
     sum_dr: f64,
@@ -1088,11 +1116,26 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const VARRES: b
     /// and its lanes before s are masked (so it must start in the block).
     #[inline(always)]
     fn visit_both_run(&mut self, pos: &[Vec2], x: &Vec2, s: usize, e: usize, s2: f64) {
-        match self.pairs.lanes {
-            Some(c) if !VARRES && self.fluid_a && e > s && e >= self.first + L => {
+        match (self.lanes, self.pairs.levels) {
+            (Some(c), _) if !VARRES && self.fluid_a && e > s && e >= self.first + L => {
                 let mut k = s;
                 while k < e {
                     self.lanes(&c, pos, x, (k.min(e - L), k), s2);
+                    k += L;
+                }
+            }
+            // With levels a group goes to the lanes where its candidates
+            // all have a's h (so the pair's support is 2 h_a), else one by one.
+            (Some(c), Some(l)) if VARRES && self.fluid_a && e > s && e >= self.first + L => {
+                let s2_own = 4.0 * self.h_a * self.h_a;
+                let mut k = s;
+                while k < e {
+                    let start = k.min(e - L);
+                    if l.h[k..start + L].iter().all(|&h| h == self.h_a) {
+                        self.lanes(&c, pos, x, (start, k), s2_own);
+                    } else {
+                        visit_both_each(self, pos, x, k, start + L, s2);
+                    }
                     k += L;
                 }
             }
@@ -1232,19 +1275,25 @@ impl Lanes {
     /// The lanes' constants, or None where a case needs terms they do not
     /// have (XSPH, the Antuono diffusion, a kernel other than Wendland's).
     fn of(prm: &Params) -> Option<Self> {
-        let f = prm.kernel.wendland_f()?;
+        Self::of_level(prm, &prm.kernel, 1.0)
+    }
+
+    /// The same for the pairs of two particles of smoothing length
+    /// `kernel.h`, `ratio` times the run's h (a resolution level's own).
+    fn of_level(prm: &Params, kernel: &Kernel, ratio: f64) -> Option<Self> {
+        let f = kernel.wendland_f()?;
         if prm.xsph_eps > 0.0 || prm.diffusion == DensityDiffusion::Antuono {
             return None;
         }
         let d = Diffusivity::of(prm, &prm.eos);
         Some(Lanes {
             f,
-            eta2: prm.eta2,
+            eta2: 0.01 * kernel.h * kernel.h,
             nu4: 4.0 * prm.nu,
-            art: 2.0 * prm.alpha * prm.eos.c0 * prm.h,
+            art: 2.0 * prm.alpha * prm.eos.c0 * kernel.h,
             dhc2: match prm.diffusion {
                 DensityDiffusion::None => 0.0,
-                _ => 2.0 * d.delta_h_c0,
+                _ => 2.0 * d.delta_h_c0 * ratio,
             },
             hydrostatic: (prm.diffusion == DensityDiffusion::Fourtakas).then_some(d.hydrostatic),
             gravity: prm.gravity,
