@@ -483,6 +483,12 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
             "resolution.transition",
         ),
         (
+            "level changes without levels",
+            good.clone(),
+            set("resolution.adapt=true"),
+            "resolution.adapt",
+        ),
+        (
             "levels with particle shifting",
             good.clone(),
             levels(&[zone, "physics.shifting=fickian"]),
@@ -874,6 +880,21 @@ fn results_do_not_depend_on_the_thread_count() {
         "wedge_drop.toml, symplectic fused".to_string(),
         common::load("wedge_drop.toml", &["time.scheme=symplectic_fused"]),
         40,
+    ));
+    // Particles changing resolution level (`resolution.adapt`): by step 700
+    // some have split and some merged.
+    cases.push((
+        "dam_break.toml, levels changing".to_string(),
+        common::load(
+            "dam_break.toml",
+            &[
+                "resolution.dx=0.05",
+                "resolution.levels=2",
+                "resolution.zone=[{level=0,box=[0,0.8,0,1.6]},{level=0,box=[1.3,4,0,0.3]}]",
+                "resolution.adapt=true",
+            ],
+        ),
+        700,
     ));
     // The corrections of the pressure field: Riemann pair terms and shifting.
     cases.push((

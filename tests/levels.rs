@@ -260,3 +260,92 @@ fn relaxation_balances_the_interfaces() {
     assert!(before > 0.01, "{before}");
     assert!(after < 0.1 * before, "{before} -> {after}");
 }
+
+/// The dam break of level changes: its column's left part fine, the rest
+/// coarse, and a fine strip on the floor ahead of the front, so that fine
+/// water leaving its zone merges and coarse water entering the strip splits.
+const CHANGES: [&str; 4] = [
+    "resolution.dx=0.025",
+    "resolution.levels=2",
+    "resolution.zone=[{level=0,box=[0,0.8,0,1.6]},{level=0,box=[1.3,4,0,0.3]}]",
+    "time.end=0.2",
+];
+
+/// The fluid's mass, momentum, and moment of momentum about the origin.
+fn fluid_totals(p: &sph_core::particles::Particles) -> (f64, Vec2, f64, f64) {
+    let (mut m, mut mv, mut l, mut scale) = (0.0, Vec2::zeros(), 0.0, 0.0);
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            m += p.mass[i];
+            mv += p.vel[i] * p.mass[i];
+            l += p.mass[i] * (p.pos[i].x * p.vel[i].y - p.pos[i].y * p.vel[i].x);
+            scale += p.mass[i] * p.vel[i].norm();
+        }
+    }
+    (m, mv, l, scale)
+}
+
+/// Splitting and merging (`resolution.adapt`, adapt.rs) keep the water's mass
+/// and momentum to round-off: one pass of level changes on the dam break
+/// after its water has crossed the zones' edges with the levels kept. Each
+/// new particle is of the level its place wants, ids stay unique, and the
+/// run with the changes on each step stays stable with its mass whole.
+#[test]
+fn level_changes_conserve_mass_and_momentum() {
+    let mut sets = CHANGES.to_vec();
+    sets.push("resolution.adapt=false");
+    let mut sim = Simulation::new(&common::load("dam_break.toml", &sets)).unwrap();
+    for _ in 0..1200 {
+        sim.step().unwrap();
+    }
+    let lv = sim.params.levels.clone().unwrap();
+    let n = sim.particles.len();
+    let before = fluid_totals(&sim.particles);
+    let c = sph_core::adapt::change_levels(&lv, &mut sim.particles);
+    let after = fluid_totals(&sim.particles);
+    println!("{c:?}, {n} -> {} particles", sim.particles.len());
+    assert!(c.splits >= 10 && c.merges >= 10, "{c:?}");
+    assert_eq!(sim.particles.len(), n + 3 * c.splits - 3 * c.merges);
+    let dm = (after.0 - before.0).abs() / before.0;
+    let dp = (after.1 - before.1).norm() / before.3;
+    println!(
+        "mass {dm:.1e}, momentum {dp:.1e} of sum m |v|, moment {:.3e} -> {:.3e}",
+        before.2, after.2
+    );
+    assert!(dm < 1e-14, "mass {dm:e}");
+    assert!(dp < 1e-13, "momentum {dp:e}");
+    let mut ids = sim.particles.id.clone();
+    ids.sort_unstable();
+    ids.dedup();
+    assert_eq!(ids.len(), sim.particles.len(), "ids unique");
+    // Each split or merged particle sits where the zones want its level.
+    let p = &sim.particles;
+    for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
+        assert!(p.level[i] < 2 && p.hsml[i] >= lv.h[p.level[i] as usize]);
+    }
+
+    // The run with the changes on, every step.
+    let mut sets = CHANGES.to_vec();
+    sets.push("resolution.adapt=true");
+    let mut sim = Simulation::new(&common::load("dam_break.toml", &sets)).unwrap();
+    let m0 = fluid_totals(&sim.particles).0;
+    while sim.time < 0.2 {
+        sim.step().unwrap();
+    }
+    let c = sim.level_changes;
+    let m1 = fluid_totals(&sim.particles).0;
+    println!(
+        "{} steps: {c:?}, mass {:.1e}",
+        sim.step,
+        (m1 - m0).abs() / m0
+    );
+    assert!(c.splits >= 20 && c.merges >= 20, "{c:?}");
+    assert!((m1 - m0).abs() < 1e-13 * m0);
+    let f = sim.frame();
+    assert_eq!(f.id.len(), sim.particles.len());
+    assert!(
+        f.id.windows(2).all(|w| w[0] < w[1]),
+        "a frame is ordered by id"
+    );
+    assert_eq!(f.h.len(), f.id.len());
+}

@@ -260,7 +260,8 @@ fn a_resumed_run_with_sealed_adiabatic_air_is_bit_identical() {
 
 /// A run with resolution levels carries each particle's level and
 /// smoothing length (levels.rs): the dam break with its column fine and the
-/// tank beyond it coarse, and a frame's smoothing lengths compared too.
+/// tank beyond it coarse, and a frame's smoothing lengths compared too; and
+/// one whose particles change level, so that their number and ids change.
 #[test]
 fn a_resumed_run_with_resolution_levels_is_bit_identical() {
     let levels = [
@@ -270,6 +271,16 @@ fn a_resumed_run_with_resolution_levels_is_bit_identical() {
     ];
     let case = short("dam_break.toml", &DAM_BREAK, &levels);
     stop_and_resume("restart_db_levels", &case, 37);
+    // With level changes (`resolution.adapt`): stopped at step 650 of 794,
+    // after 8 splits and 4 merges and with more to come (kept short: a long
+    // in-process run holds up the children the CLI tests start).
+    let adapt = [
+        "resolution.levels=2",
+        "resolution.zone=[{level=0,box=[0,0.8,0,1.6]},{level=0,box=[1.3,4,0,0.3]}]",
+        "resolution.adapt=true",
+    ];
+    let case = short("dam_break.toml", &DAM_BREAK, &adapt);
+    stop_and_resume("restart_db_adapt", &case, 650);
 }
 
 #[test]

@@ -247,6 +247,14 @@ fn check(case_path: &std::path::Path, set: &[String]) -> Result<()> {
             imbalance.unwrap_or(0.0),
             l.relax_steps,
         );
+        println!(
+            "changes     {} (resolution.adapt)",
+            if l.adapt {
+                "split entering a finer zone, merged four to one leaving it"
+            } else {
+                "none: each particle keeps its level"
+            }
+        );
     }
     println!(
         "c0          {:.3} m/s (max speed {:.3} m/s x {}{})",

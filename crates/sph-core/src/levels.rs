@@ -77,6 +77,10 @@ pub struct Levels {
     cell: f64,
     /// Passes of the interfaces' relaxation before the run ([`Relax`]).
     pub relax_steps: usize,
+    /// Particles change level where they cross a zone's edge (`adapt.rs`).
+    pub adapt: bool,
+    /// The finest spacing.
+    dx0: f64,
     inv_h0: f64,
 }
 
@@ -101,6 +105,8 @@ impl Levels {
             tank: (case.tank().width, case.tank().height),
             cell: 2.0 * h0 / SPAN as f64,
             relax_steps: case.resolution.relax_steps,
+            adapt: case.resolution.adapt,
+            dx0: case.resolution.dx,
             inv_h0: 1.0 / h0,
         })
     }
@@ -140,6 +146,21 @@ impl Levels {
             h = h.max(hc * (1.0 - 0.5 * depth / band));
         }
         h
+    }
+
+    /// The level the zones want at `x`: the finest zone's that holds it,
+    /// else the coarsest (as `Case::level_at`).
+    pub fn level_at(&self, x: &Vec2) -> u8 {
+        self.zones
+            .iter()
+            .filter(|(z, _)| z.contains([x.x, x.y]))
+            .map(|(z, _)| z.level)
+            .fold(self.n as u8 - 1, u8::min)
+    }
+
+    /// The spacing of `level`.
+    pub fn spacing(&self, level: u8) -> f64 {
+        self.dx0 * (1u32 << level) as f64
     }
 
     /// 1 / h of the finest level (the run's own h).

@@ -6,6 +6,7 @@
 //! neighbour search. The core does no I/O.
 #![forbid(unsafe_code)]
 
+pub mod adapt;
 pub mod body;
 pub mod cavities;
 pub mod cells;

@@ -86,6 +86,8 @@ pub struct Simulation {
     near: Vec<f64>,
     /// Buffers of `Levels::near`.
     near_scratch: Vec<f64>,
+    /// Level changes since the run (or its resume) began (`adapt.rs`).
+    pub level_changes: crate::adapt::Changes,
 }
 
 /// The levels of a variable-resolution run, for the passes.
@@ -194,6 +196,7 @@ impl Simulation {
             cavities,
             near: Vec::new(),
             near_scratch: Vec::new(),
+            level_changes: Default::default(),
         };
         if let Some(l) = &sim.params.levels {
             sim.cells.wide_span = l.max_span();
@@ -268,8 +271,31 @@ impl Simulation {
     /// Sort by cell, then compute the pressure, the wall states and the
     /// momentum pass at the current state.
     fn momentum_pass(&mut self) {
+        self.change_levels();
         self.sort_by_cell();
         self.momentum_terms();
+    }
+
+    /// Variable resolution's level changes (`resolution.adapt`, `adapt.rs`)
+    /// before the sort, at the mid-step state: the rates of the particles
+    /// made are the next passes'.
+    fn change_levels(&mut self) {
+        let (prm, pt) = (&self.params, &mut self.particles);
+        let Some(lv) = prm.levels.as_ref().filter(|l| l.adapt) else {
+            return;
+        };
+        let c = crate::adapt::change_levels(lv, pt);
+        if c == crate::adapt::Changes::default() {
+            return;
+        }
+        self.level_changes.splits += c.splits;
+        self.level_changes.merges += c.merges;
+        let n = pt.len();
+        self.pressure.resize(n, 0.0);
+        self.inv_rho.resize(n, 0.0);
+        self.wall.resize(n, WallState::default());
+        self.ghost.resize(n, Vec2::zeros());
+        self.wall_normal.resize(n, Vec2::zeros());
     }
 
     /// The neighbour search: bin the particles into cells and reorder every
@@ -1103,9 +1129,17 @@ impl Simulation {
     fn own_frame(&self) -> Frame {
         let pt = &self.particles;
         let n = pt.len();
-        if self.domain.is_some() {
+        // Ids are 0..n in one process until particles change level
+        // (`adapt.rs`); a rank's, or those after level changes, are sorted.
+        let dense = self.domain.is_none() && pt.id.iter().all(|&i| (i as usize) < n);
+        if !dense {
             let mut order: Vec<usize> = self.own().collect();
             order.sort_by_key(|&i| pt.id[i]);
+            let h = if pt.hsml.is_empty() {
+                Vec::new()
+            } else {
+                order.iter().map(|&i| pt.hsml[i]).collect()
+            };
             return Frame {
                 time: self.time,
                 step: self.step,
@@ -1116,7 +1150,7 @@ impl Simulation {
                 kind: order.iter().map(|&i| pt.kind[i] as u8).collect(),
                 mass: order.iter().map(|&i| pt.mass[i]).collect(),
                 id: order.iter().map(|&i| pt.id[i]).collect(),
-                h: Vec::new(),
+                h,
             };
         }
         let mut f = Frame {
@@ -1410,31 +1444,37 @@ impl Simulation {
             return d.restore(s, &self.particles).map(|s| self.take_state(s));
         }
         let n = self.particles.len();
-        if s.particles.len() != n || s.pressure.len() != n {
+        // Level changes (`adapt.rs`) change the number of water particles.
+        let adapts = self.params.levels.as_ref().is_some_and(|l| l.adapt);
+        if (s.particles.len() != n && !adapts) || s.pressure.len() != s.particles.len() {
             return Err(format!(
                 "the saved state has {} particles, the case makes {n}",
                 s.particles.len()
             ));
         }
-        if s.particles.vmean.len() != self.particles.vmean.len() {
+        // Each optional array is kept by both or by neither, for every particle.
+        let (m, ours) = (s.particles.len(), &self.particles);
+        let same =
+            |saved: usize, here: usize| (saved == 0) == (here == 0) && (saved == 0 || saved == m);
+        if !same(s.particles.vmean.len(), ours.vmean.len()) {
             return Err(
                 "the saved state and the case disagree on the damping zones' running mean".into(),
             );
         }
-        if s.particles.vel_prev.len() != self.particles.vel_prev.len()
-            || s.particles.rho_prev.len() != self.particles.rho_prev.len()
-            || s.particles.acc_prev.len() != self.particles.acc_prev.len()
+        if !same(s.particles.vel_prev.len(), ours.vel_prev.len())
+            || !same(s.particles.rho_prev.len(), ours.rho_prev.len())
+            || !same(s.particles.acc_prev.len(), ours.acc_prev.len())
         {
             return Err("the saved state and the case disagree on time.scheme".into());
         }
-        if s.particles.rho_atm.len() != self.particles.rho_atm.len() {
+        if !same(s.particles.rho_atm.len(), ours.rho_atm.len()) {
             return Err("the saved state and the case disagree on air.cavities".into());
         }
-        if s.particles.level.len() != self.particles.level.len() {
+        if !same(s.particles.level.len(), ours.level.len()) {
             return Err("the saved state and the case disagree on resolution.levels".into());
         }
         for k in [Kind::Fluid, Kind::Wall, Kind::Body, Kind::Air] {
-            if s.particles.count(k) != self.particles.count(k) {
+            if s.particles.count(k) != self.particles.count(k) && !(adapts && k == Kind::Fluid) {
                 return Err(format!(
                     "the saved state has a different number of {k:?} particles"
                 ));
@@ -1457,6 +1497,11 @@ impl Simulation {
         self.limits = s.limits;
         self.particles = s.particles;
         self.pressure = s.pressure;
+        let n = self.particles.len();
+        self.inv_rho.resize(n, 0.0);
+        self.wall.resize(n, WallState::default());
+        self.ghost.resize(n, Vec2::zeros());
+        self.wall_normal.resize(n, Vec2::zeros());
         self.body_force = s.body_force;
         self.body_moment = s.body_moment;
     }

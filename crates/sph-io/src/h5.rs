@@ -123,6 +123,16 @@ impl H5Writer {
         self.n_series
     }
 
+    /// The particles of frame k (their number changes where they change
+    /// resolution level, `resolution.adapt`).
+    pub fn frame_len(&self, k: usize) -> hdf5::Result<usize> {
+        Ok(self
+            .frames
+            .group(&Self::frame_name(k))?
+            .dataset("id")?
+            .size())
+    }
+
     /// Append rows to the time series.
     pub fn append_series(&mut self, rows: &[SeriesRow]) -> hdf5::Result<()> {
         if rows.is_empty() {

@@ -73,6 +73,12 @@ impl Case {
             }
         }
         if r.levels == 1 {
+            if r.adapt {
+                return Err(CaseError::new(
+                    "resolution.adapt",
+                    "changes particles between levels: it needs resolution.levels of 2 or more",
+                ));
+            }
             return Ok(());
         }
         if !(r.transition.is_finite() && r.transition > 0.0) {

@@ -32,6 +32,11 @@ pub struct Resolution {
     /// balance before the run (`levels::Relax`); 0 (the default): none.
     #[serde(default = "default_relax_steps")]
     pub relax_steps: usize,
+    /// Particles change level where they cross a zone's edge: split into
+    /// four entering a finer zone, four merged into one leaving it
+    /// (`adapt.rs`); off: each keeps the level it starts with.
+    #[serde(default)]
+    pub adapt: bool,
 }
 
 fn default_relax_steps() -> usize {

@@ -160,6 +160,10 @@ pub struct Summary {
     /// The particles of each resolution level, finest first (one entry in a
     /// uniform run).
     pub level_particles: Vec<usize>,
+    /// Particles split and groups of four merged since the run (or its
+    /// resume) began (`resolution.adapt`; zero otherwise).
+    pub level_splits: usize,
+    pub level_merges: usize,
     pub frames: usize,
     pub wall_seconds: f64,
     pub particle_steps_per_second: f64,
@@ -436,9 +440,8 @@ impl<'a> Run<'a> {
             ("commit", COMMIT),
             ("case", toml_text.as_str()),
         ];
-        let n: usize = sim.counts().iter().sum();
         let opened = if is_root(opts) {
-            Outputs::open(case, &sim, n, &opts.out, &attributes, resumed.as_ref()).and_then(|o| {
+            Outputs::open(case, &sim, &opts.out, &attributes, resumed.as_ref()).and_then(|o| {
                 if resumed.is_some() {
                     o.write_index()?;
                 }
@@ -732,6 +735,8 @@ impl<'a> Run<'a> {
             body_particles: counts[Kind::Body as usize],
             air_particles: counts[Kind::Air as usize],
             level_particles: sim.level_counts(),
+            level_splits: sim.level_changes.splits,
+            level_merges: sim.level_changes.merges,
             frames,
             wall_seconds: self.wall_before + self.started.elapsed().as_secs_f64(),
             particle_steps_per_second,

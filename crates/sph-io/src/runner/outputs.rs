@@ -71,11 +71,9 @@ pub(super) struct Outputs {
 impl Outputs {
     /// Create the outputs of a fresh run (`resumed` None) or reopen those of
     /// the run a checkpoint stands in, cut back to where it was taken.
-    /// `n`: the run's particle count (all ranks').
     pub fn open(
         case: &Case,
         sim: &Simulation,
-        n: usize,
         dir: &Path,
         attributes: &[(&str, &str)],
         resumed: Option<&Checkpoint>,
@@ -126,19 +124,24 @@ impl Outputs {
             None
         };
         let smoothing = sim.params.levels.is_some();
-        let index = resumed.map_or(Vec::new(), |ck| {
-            ck.schedule
+        let index = match resumed {
+            None => Vec::new(),
+            Some(ck) => ck
+                .schedule
                 .frame_times
                 .iter()
                 .enumerate()
-                .map(|(k, &time)| XdmfFrame {
-                    time,
-                    group: H5Writer::frame_name(k),
-                    n,
-                    smoothing,
+                .map(|(k, &time)| {
+                    Ok(XdmfFrame {
+                        time,
+                        group: H5Writer::frame_name(k),
+                        n: h5.frame_len(k)?,
+                        smoothing,
+                    })
                 })
-                .collect()
-        });
+                .collect::<hdf5::Result<Vec<_>>>()
+                .map_err(|e| werr(&h5_path, e))?,
+        };
         Ok(Outputs {
             dir: dir.to_path_buf(),
             h5_path,
