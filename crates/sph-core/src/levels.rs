@@ -44,8 +44,9 @@
 //! nearer balance (off by default: on still water it took the imbalance
 //! down twentyfold, but the water drifted as fast; docs/variable-resolution.md).
 //!
-//! This is the first increment of issue 28: particles keep the level they
-//! start with (the zones set it once, when the scene is built).
+//! The zones set each particle's level when the scene is built; with
+//! `resolution.adapt` particles then change level where they cross a zone's
+//! edge (`adapt.rs`), else they keep it. The zones do not move.
 
 use crate::cells::{CellList, Mirror, SPAN};
 use crate::config::{Case, Zone};
