@@ -489,6 +489,15 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
             "resolution.adapt",
         ),
         (
+            "a zone following a body the case has not",
+            good.clone(),
+            levels(&[
+                "resolution.adapt=true",
+                "resolution.zone=[{level=0,box=[0.4,0.6,0.2,1],follow_body=true}]",
+            ]),
+            "resolution.zone[0].follow_body",
+        ),
+        (
             "levels with particle shifting",
             good.clone(),
             levels(&[zone, "physics.shifting=fickian"]),

@@ -349,3 +349,41 @@ fn level_changes_conserve_mass_and_momentum() {
     );
     assert_eq!(f.h.len(), f.id.len());
 }
+
+/// Zones that follow a free body (cases/wedge_drop_varres.toml, `follow_body`):
+/// as the wedge falls its fine zone moves down with it, the coarse water it
+/// reaches splits, and the water keeps its mass; a moving zone without
+/// level changes is refused, naming the key.
+#[test]
+fn zones_follow_the_body_down() {
+    let sets = ["resolution.dx=0.01", "time.end=0.012"];
+    let case = common::load("wedge_drop_varres.toml", &sets);
+    let bottom = case.resolution.zone[0].bounds[2];
+    let mut sim = Simulation::new(&case).unwrap();
+    let m0 = fluid_totals(&sim.particles).0;
+    while sim.time < 0.012 {
+        sim.step().unwrap();
+    }
+    let b = sim.body.as_ref().unwrap();
+    let fall = b.keel0.y - b.keel.y;
+    let p = &sim.particles;
+    // The finest water reaches below where the zone began, as far as it moved.
+    let lowest = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Fluid && p.level[i] == 0)
+        .map(|i| p.pos[i].y)
+        .fold(f64::INFINITY, f64::min);
+    let c = sim.level_changes;
+    println!("fell {fall:.4} m; finest water down to {lowest:.4} m (zone from {bottom}); {c:?}");
+    assert!(fall > 0.05, "the wedge fell {fall} m");
+    assert!(c.splits > 50, "{c:?}");
+    assert!(
+        lowest < bottom - 0.5 * fall,
+        "{lowest} against {bottom} - {fall}"
+    );
+    let m1 = fluid_totals(&sim.particles).0;
+    assert!((m1 - m0).abs() < 1e-13 * m0);
+    let mut bad = case.clone();
+    bad.resolution.adapt = false;
+    let err = bad.validate().unwrap_err().to_string();
+    assert!(err.contains("resolution.zone[0].follow_body"), "{err}");
+}

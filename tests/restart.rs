@@ -281,6 +281,11 @@ fn a_resumed_run_with_resolution_levels_is_bit_identical() {
     ];
     let case = short("dam_break.toml", &DAM_BREAK, &adapt);
     stop_and_resume("restart_db_adapt", &case, 650);
+    // Zones that follow a free body: their place and the water's h come
+    // back from the body's state.
+    let drop = ["resolution.dx=0.01", "time.end=0.006"];
+    let case = short("wedge_drop_varres.toml", &drop, &[]);
+    stop_and_resume("restart_drop_varres", &case, 60);
 }
 
 #[test]

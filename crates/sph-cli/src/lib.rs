@@ -181,11 +181,16 @@ fn print_levels(
             .map(|z| {
                 let b = z.bounds;
                 format!(
-                    "x {} to {}, y {} to {}",
+                    "x {} to {}, y {} to {}{}",
                     sig(b[0]),
                     sig(b[1]),
                     sig(b[2]),
-                    sig(b[3])
+                    sig(b[3]),
+                    if z.follow_body {
+                        " (moving with the body)"
+                    } else {
+                        ""
+                    }
                 )
             })
             .collect();

@@ -80,6 +80,9 @@ pub struct Levels {
     pub relax_steps: usize,
     /// Particles change level where they cross a zone's edge (`adapt.rs`).
     pub adapt: bool,
+    /// How far the zones that follow the body have moved: the keel's
+    /// displacement, set by the solver before each pass of level changes.
+    pub shift: Vec2,
     /// The finest spacing.
     dx0: f64,
     inv_h0: f64,
@@ -107,6 +110,7 @@ impl Levels {
             cell: 2.0 * h0 / SPAN as f64,
             relax_steps: case.resolution.relax_steps,
             adapt: case.resolution.adapt,
+            shift: Vec2::zeros(),
             dx0: case.resolution.dx,
             inv_h0: 1.0 / h0,
         })
@@ -116,6 +120,7 @@ impl Levels {
     /// or, within `transition` coarser h of a zone's edge where the next
     /// coarser level begins, up to that level's h at the edge.
     pub fn smoothing(&self, level: u8, x: &Vec2) -> f64 {
+        let shift = [self.shift.x, self.shift.y];
         let mut h = self.h[level as usize];
         let tol = 1e-6 * self.h[0];
         let x = &Vec2::new(
@@ -129,9 +134,9 @@ impl Levels {
             let depth = self
                 .zones
                 .iter()
-                .filter(|(z, _)| (z.level as usize) < k && z.contains([x.x, x.y]))
+                .filter(|(z, _)| (z.level as usize) < k && z.contains_moved([x.x, x.y], shift))
                 .map(|(z, open)| {
-                    let b = z.bounds;
+                    let b = z.moved(shift);
                     let d = [x.x - b[0], b[1] - x.x, x.y - b[2], b[3] - x.y];
                     (0..4)
                         .filter(|&i| open[i])
@@ -152,11 +157,17 @@ impl Levels {
     /// The level the zones want at `x`: the finest zone's that holds it,
     /// else the coarsest (as `Case::level_at`).
     pub fn level_at(&self, x: &Vec2) -> u8 {
+        let shift = [self.shift.x, self.shift.y];
         self.zones
             .iter()
-            .filter(|(z, _)| z.contains([x.x, x.y]))
+            .filter(|(z, _)| z.contains_moved([x.x, x.y], shift))
             .map(|(z, _)| z.level)
             .fold(self.n as u8 - 1, u8::min)
+    }
+
+    /// Whether a zone moves with the body.
+    pub fn moves(&self) -> bool {
+        self.zones.iter().any(|(z, _)| z.follow_body)
     }
 
     /// The spacing of `level`.
@@ -479,14 +490,17 @@ mod tests {
             Zone {
                 level: 1,
                 bounds: [0.2, 0.8, 0.1, 1.0],
+                follow_body: false,
             },
             Zone {
                 level: 0,
                 bounds: [0.4, 0.6, 0.3, 1.0],
+                follow_body: false,
             },
             Zone {
                 level: 0,
                 bounds: [0.0, 0.15, 0.2, 1.0],
+                follow_body: false,
             },
         ];
         case.resolve().unwrap();

@@ -280,10 +280,28 @@ impl Simulation {
     /// before the sort, at the mid-step state: the rates of the particles
     /// made are the next passes'.
     fn change_levels(&mut self) {
-        let (prm, pt) = (&self.params, &mut self.particles);
-        let Some(lv) = prm.levels.as_ref().filter(|l| l.adapt) else {
+        let pt = &mut self.particles;
+        let Some(lv) = self.params.levels.as_mut().filter(|l| l.adapt) else {
             return;
         };
+        // Zones that follow the body move with its keel, and the water's h
+        // with their bands: each particle takes its level's h at its place
+        // (as the scene gives it), the fixed zones' as much as before.
+        if lv.moves() {
+            if let Some(b) = &self.body {
+                lv.shift = b.keel - b.keel0;
+            }
+            let lv = &*lv;
+            pt.hsml
+                .par_iter_mut()
+                .zip(pt.level.par_iter())
+                .zip(pt.pos.par_iter().zip(pt.kind.par_iter()))
+                .for_each(|((h, &l), (x, k))| {
+                    if *k == Kind::Fluid {
+                        *h = lv.smoothing(l, x);
+                    }
+                });
+        }
         let c = crate::adapt::change_levels(lv, pt);
         if c == crate::adapt::Changes::default() {
             return;

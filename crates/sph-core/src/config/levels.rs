@@ -14,15 +14,35 @@ pub const MAX_LEVELS: u8 = 4;
 #[serde(deny_unknown_fields)]
 pub struct Zone {
     pub level: u8,
-    /// [x0, x1, y0, y1] (m).
+    /// [x0, x1, y0, y1] (m), where the body starts if the zone follows it.
     #[serde(rename = "box")]
     pub bounds: [f64; 4],
+    /// The box moves with the body (its keel's displacement; needs
+    /// `resolution.adapt`, so that the water it passes changes level).
+    #[serde(default)]
+    pub follow_body: bool,
 }
 
 impl Zone {
-    pub fn contains(&self, [x, y]: [f64; 2]) -> bool {
-        let b = &self.bounds;
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        self.contains_moved(p, [0.0, 0.0])
+    }
+
+    /// Whether the box moved by `shift` holds p (a zone that follows the
+    /// body moves; others ignore the shift).
+    pub fn contains_moved(&self, [x, y]: [f64; 2], shift: [f64; 2]) -> bool {
+        let b = self.moved(shift);
         x >= b[0] && x < b[1] && y >= b[2] && y < b[3]
+    }
+
+    /// The box moved by `shift` if the zone follows the body.
+    pub fn moved(&self, [sx, sy]: [f64; 2]) -> [f64; 4] {
+        let b = self.bounds;
+        if self.follow_body {
+            [b[0] + sx, b[1] + sx, b[2] + sy, b[3] + sy]
+        } else {
+            b
+        }
     }
 }
 
@@ -64,6 +84,18 @@ impl Case {
                 ));
             }
             finite(&format!("{key}.box"), &z.bounds)?;
+            if z.follow_body && self.body.is_none() {
+                return Err(CaseError::new(
+                    format!("{key}.follow_body"),
+                    "the zone follows the body, but the case has no [body]",
+                ));
+            }
+            if z.follow_body && !r.adapt {
+                return Err(CaseError::new(
+                    format!("{key}.follow_body"),
+                    "a zone that moves needs resolution.adapt = true, so that the water it passes changes level",
+                ));
+            }
             let b = z.bounds;
             if b[1] <= b[0] || b[3] <= b[2] {
                 return Err(CaseError::new(

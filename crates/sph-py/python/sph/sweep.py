@@ -106,7 +106,8 @@ def hydrostatic_errors(out: Path) -> Dict[str, float]:
     return {"pressure_err": float(max(abs(dev[bins == b].mean()) for b in range(10) if (bins == b).any()))}
 
 
-ERRORS = {"wedge": (wedge_errors, "peak_cp_err"), "dam_break": (dam_break_errors, "front_err"),
+ERRORS = {"wedge": (wedge_errors, "peak_cp_err"), "wedge_varres": (wedge_errors, "peak_cp_err"),
+          "dam_break": (dam_break_errors, "front_err"),
           "hydrostatic": (hydrostatic_errors, "pressure_err")}
 
 
