@@ -322,6 +322,11 @@ fn level_changes_conserve_mass_and_momentum() {
     let p = &sim.particles;
     for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
         assert!(p.level[i] < 2 && p.hsml[i] >= lv.h[p.level[i] as usize]);
+        assert!(
+            lv.inside(&p.pos[i]),
+            "water outside the tank at {:?}",
+            p.pos[i]
+        );
     }
 
     // The run with the changes on, every step.

@@ -24,7 +24,8 @@
 //! place (`Levels::smoothing`), as the scene gives the particles it builds.
 //!
 //! Ids: a daughter keeps its parent's id and the other three take new ones
-//! above every id in use; a merged particle keeps the smallest of its four.
+//! above every id in use; a merged particle keeps the largest of its four, so
+//! the largest id in use never falls and no id is given twice in a run.
 //! The pass runs on one thread over the particles in their order, so the
 //! result does not depend on the thread count.
 
@@ -72,10 +73,10 @@ pub fn change_levels(lv: &Levels, pt: &mut Particles) -> Changes {
         if pt.kind[i] != Kind::Fluid || l == 0 {
             continue;
         }
-        if daughters(lv, l, &pt.pos[i])
-            .iter()
-            .all(|d| lv.level_at(d) < l)
-        {
+        // Each daughter where the finer level is wanted, and inside the
+        // water's bounds (not across the symmetry plane or a wall).
+        let ds = daughters(lv, l, &pt.pos[i]);
+        if ds.iter().all(|d| lv.level_at(d) < l && lv.inside(d)) {
             *r = Role::Split;
             changes.splits += 1;
         }
@@ -208,7 +209,7 @@ fn rebuild(lv: &Levels, pt: &Particles, sources: &[Source]) -> Particles {
                 out.rho.push(m / volume);
                 out.mass.push(m);
                 out.kind.push(Kind::Fluid);
-                out.id.push(g.iter().map(|&i| pt.id[i]).min().unwrap());
+                out.id.push(g.iter().map(|&i| pt.id[i]).max().unwrap());
                 out.acc.push(mean(pt, &g, |i| pt.acc[i]));
                 out.drho.push(mean(pt, &g, |i| pt.drho[i]));
                 out.xsph.push(mean(pt, &g, |i| pt.xsph[i]));

@@ -868,6 +868,10 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const V
                 bracket,
                 lanes,
                 h_a,
+                lanes_smoothing: match pairs.levels {
+                    Some(l) if VARRES => Smoothing::of_pair(l.levels, h_a, h_a),
+                    _ => pairs.uniform,
+                },
                 sum_acc: Vec2::zeros(),
                 sum_xs: Vec2::zeros(),
                 sum_dr: 0.0,
@@ -992,6 +996,8 @@ struct HalfSums<
     /// its level's if a has its level's own h, `h_a`, else none).
     lanes: Option<Lanes>,
     h_a: f64,
+    /// The smoothing of the lanes' pairs (a's own h with levels).
+    lanes_smoothing: Smoothing,
     sum_acc: Vec2,
     sum_xs: Vec2,
     sum_dr: f64,
@@ -1431,8 +1437,8 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const VARRES: b
                 let r_ab = Vec2::new(rxs[l], rys[l]);
                 let grad = Vec2::new(gx.to_array()[l], gy.to_array()[l]);
                 let r = r2s[l].sqrt();
-                let u = &self.pairs.uniform;
-                let (da, db) = self.pairs.density_both(a, start + l, &r_ab, r, &grad, u);
+                let own = &self.lanes_smoothing;
+                let (da, db) = self.pairs.density_both(a, start + l, &r_ab, r, &grad, own);
                 self.sum_dr += da;
                 self.dr[j + l] += db;
             }

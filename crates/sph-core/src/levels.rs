@@ -74,6 +74,8 @@ pub struct Levels {
     /// The tank's inner width and height: a wall particle takes the h of the
     /// water just inside its wall.
     tank: (f64, f64),
+    /// The symmetry plane's x (minus infinity without one).
+    plane: f64,
     /// The finest level's cell side (support / SPAN = h for SPAN 2).
     cell: f64,
     /// Passes of the interfaces' relaxation before the run ([`Relax`]).
@@ -107,6 +109,7 @@ impl Levels {
                 .collect(),
             transition: case.resolution.transition,
             tank: (case.tank().width, case.tank().height),
+            plane: case.symmetry_plane().unwrap_or(f64::NEG_INFINITY),
             cell: 2.0 * h0 / SPAN as f64,
             relax_steps: case.resolution.relax_steps,
             adapt: case.resolution.adapt,
@@ -137,6 +140,12 @@ impl Levels {
                 .filter(|(z, _)| (z.level as usize) < k && z.contains_moved([x.x, x.y], shift))
                 .map(|(z, open)| {
                     let b = z.moved(shift);
+                    // A zone that moves has the edges of where it is now.
+                    let open = if z.follow_body {
+                        self.open_edges(&b)
+                    } else {
+                        *open
+                    };
                     let d = [x.x - b[0], b[1] - x.x, x.y - b[2], b[3] - x.y];
                     (0..4)
                         .filter(|&i| open[i])
@@ -163,6 +172,23 @@ impl Levels {
             .filter(|(z, _)| z.contains_moved([x.x, x.y], shift))
             .map(|(z, _)| z.level)
             .fold(self.n as u8 - 1, u8::min)
+    }
+
+    /// Whether `x` lies inside the water's bounds: within the tank, and on
+    /// the modelled side of a symmetry plane.
+    pub fn inside(&self, x: &Vec2) -> bool {
+        x.x > self.plane.max(0.0) && x.x < self.tank.0 && x.y > 0.0 && x.y < self.tank.1
+    }
+
+    /// Which edges of the box `b` face the tank's inside (`open_edges`).
+    fn open_edges(&self, b: &[f64; 4]) -> [bool; 4] {
+        let tol = 1e-9 * self.dx0;
+        [
+            b[0] > tol && b[0] > self.plane + tol,
+            b[1] < self.tank.0 - tol,
+            b[2] > tol,
+            b[3] < self.tank.1 - tol,
+        ]
     }
 
     /// Whether a zone moves with the body.

@@ -370,6 +370,9 @@ struct Run<'a> {
     last_good: sph_core::State,
     warnings: Vec<String>,
     clump_warned: bool,
+    /// Particle-steps taken by this process's loop (the count changes where
+    /// particles change resolution level).
+    particle_steps: f64,
 }
 
 /// How the step loop ended.
@@ -389,11 +392,9 @@ fn run_in_pool(
     let first_step = run.sim.step;
     let resumed_from_step = (opts.resume).then_some(first_step);
     let loop_start = Instant::now();
-    let ending = run.step_loop(monitor, first_step, loop_start)?;
+    let ending = run.step_loop(monitor, loop_start)?;
     let loop_secs = loop_start.elapsed().as_secs_f64();
-    let n = run.particles();
-    let particle_steps_per_second =
-        (run.sim.step - first_step) as f64 * n as f64 / loop_secs.max(1e-9);
+    let particle_steps_per_second = run.particle_steps / loop_secs.max(1e-9);
     run.finish(
         ending,
         threads,
@@ -497,6 +498,7 @@ impl<'a> Run<'a> {
             last_good,
             warnings: case.warnings(),
             clump_warned: false,
+            particle_steps: 0.0,
         })
     }
 
@@ -505,11 +507,12 @@ impl<'a> Run<'a> {
     fn step_loop(
         &mut self,
         monitor: &mut dyn Monitor,
-        first_step: u64,
         loop_start: Instant,
     ) -> Result<Ending, RunError> {
         let end = self.case.end_time();
-        let n = self.particles();
+        let mut n = self.particles();
+        // Only level changes change the count (one process: no exchange).
+        let changes = self.sim.params.levels.as_ref().is_some_and(|l| l.adapt);
         let mut last_checkpoint = (self.sim.step, Instant::now());
         // Stop when within a relative 1e-12 of the end, so round-off does not add a step.
         while self.sim.time < end * (1.0 - 1e-12) {
@@ -517,6 +520,10 @@ impl<'a> Run<'a> {
                 return self.unstable(e);
             }
             let wrote = self.after_step(monitor);
+            if changes {
+                n = self.particles();
+            }
+            self.particle_steps += n as f64;
             let sim = &self.sim;
             let elapsed = loop_start.elapsed().as_secs_f64();
             monitor.progress(&Progress {
@@ -526,7 +533,7 @@ impl<'a> Run<'a> {
                 dt: sim.dt,
                 particles: n,
                 elapsed,
-                rate: (sim.step - first_step) as f64 * n as f64 / elapsed.max(1e-9),
+                rate: self.particle_steps / elapsed.max(1e-9),
             });
             let stop = monitor.stop_requested();
             let due = self
