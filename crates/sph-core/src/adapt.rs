@@ -149,7 +149,6 @@ fn centre_of_mass(pt: &Particles, g: &[usize; 4]) -> Vec2 {
 fn rebuild(lv: &Levels, pt: &Particles, sources: &[Source]) -> Particles {
     let mut next_id = pt.id.iter().copied().max().map_or(0, |m| m + 1);
     let mut out = Particles::default();
-    let damped = !pt.vmean.is_empty();
     // The mass-weighted mean of a field over a group.
     fn mean<T>(pt: &Particles, g: &[usize; 4], f: impl Fn(usize) -> T) -> T
     where
@@ -160,64 +159,41 @@ fn rebuild(lv: &Levels, pt: &Particles, sources: &[Source]) -> Particles {
     }
     for s in sources {
         match *s {
-            Source::Keep(i) => {
-                out.pos.push(pt.pos[i]);
-                out.vel.push(pt.vel[i]);
-                out.rho.push(pt.rho[i]);
-                out.mass.push(pt.mass[i]);
-                out.kind.push(pt.kind[i]);
-                out.id.push(pt.id[i]);
-                out.acc.push(pt.acc[i]);
-                out.drho.push(pt.drho[i]);
-                out.xsph.push(pt.xsph[i]);
-                if damped {
-                    out.vmean.push(pt.vmean[i]);
-                }
-                out.level.push(pt.level[i]);
-                out.hsml.push(pt.hsml[i]);
-            }
+            Source::Keep(i) => out.push_from(pt, i),
             Source::Daughter(i, k) => {
-                let l = pt.level[i] - 1;
+                // The parent's state, then a daughter's place, mass, id, level and h.
+                out.push_from(pt, i);
+                let (j, l) = (out.len() - 1, pt.level[i] - 1);
                 let x = daughters(lv, pt.level[i], &pt.pos[i])[k];
-                out.pos.push(x);
-                out.vel.push(pt.vel[i]);
-                out.rho.push(pt.rho[i]);
-                out.mass.push(0.25 * pt.mass[i]);
-                out.kind.push(pt.kind[i]);
-                out.id.push(if k == 0 {
-                    pt.id[i]
-                } else {
+                out.pos[j] = x;
+                out.mass[j] = 0.25 * pt.mass[i];
+                if k > 0 {
+                    out.id[j] = next_id;
                     next_id += 1;
-                    next_id - 1
-                });
-                out.acc.push(pt.acc[i]);
-                out.drho.push(pt.drho[i]);
-                out.xsph.push(pt.xsph[i]);
-                if damped {
-                    out.vmean.push(pt.vmean[i]);
                 }
-                out.level.push(l);
-                out.hsml.push(lv.smoothing(l, &x));
+                out.level[j] = l;
+                out.hsml[j] = lv.smoothing(l, &x);
             }
             Source::Merge(g) => {
-                let l = pt.level[g[0]] + 1;
+                // The first's state, then the group's sums and means.
+                out.push_from(pt, g[0]);
+                let (j, l) = (out.len() - 1, pt.level[g[0]] + 1);
                 let m: f64 = g.iter().map(|&i| pt.mass[i]).sum();
                 let volume: f64 = g.iter().map(|&i| pt.mass[i] / pt.rho[i]).sum();
                 let x = centre_of_mass(pt, &g);
-                out.pos.push(x);
-                out.vel.push(mean(pt, &g, |i| pt.vel[i]));
-                out.rho.push(m / volume);
-                out.mass.push(m);
-                out.kind.push(Kind::Fluid);
-                out.id.push(g.iter().map(|&i| pt.id[i]).max().unwrap());
-                out.acc.push(mean(pt, &g, |i| pt.acc[i]));
-                out.drho.push(mean(pt, &g, |i| pt.drho[i]));
-                out.xsph.push(mean(pt, &g, |i| pt.xsph[i]));
-                if damped {
-                    out.vmean.push(mean(pt, &g, |i| pt.vmean[i]));
+                out.pos[j] = x;
+                out.vel[j] = mean(pt, &g, |i| pt.vel[i]);
+                out.rho[j] = m / volume;
+                out.mass[j] = m;
+                out.id[j] = g.iter().map(|&i| pt.id[i]).max().unwrap();
+                out.acc[j] = mean(pt, &g, |i| pt.acc[i]);
+                out.drho[j] = mean(pt, &g, |i| pt.drho[i]);
+                out.xsph[j] = mean(pt, &g, |i| pt.xsph[i]);
+                if !pt.vmean.is_empty() {
+                    out.vmean[j] = mean(pt, &g, |i| pt.vmean[i]);
                 }
-                out.level.push(l);
-                out.hsml.push(lv.smoothing(l, &x));
+                out.level[j] = l;
+                out.hsml[j] = lv.smoothing(l, &x);
             }
         }
     }

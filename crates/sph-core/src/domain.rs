@@ -387,7 +387,7 @@ impl Domain {
         for (_, b, i) in &recs {
             match b {
                 Some(b) => self.take(&mut new, &b[8..]),
-                None => self.copy(&mut new, pt, *i),
+                None => new.push_from(pt, *i),
             }
         }
         *pt = new;
@@ -449,33 +449,6 @@ impl Domain {
         }
         if self.has_atm {
             w.f64(pt.rho_atm[i]);
-        }
-    }
-
-    /// Particle i of `from` onto the end of `to`.
-    fn copy(&self, to: &mut Particles, from: &Particles, i: usize) {
-        to.pos.push(from.pos[i]);
-        to.vel.push(from.vel[i]);
-        to.rho.push(from.rho[i]);
-        to.mass.push(from.mass[i]);
-        to.kind.push(from.kind[i]);
-        to.id.push(from.id[i]);
-        to.acc.push(from.acc[i]);
-        to.drho.push(from.drho[i]);
-        to.xsph.push(from.xsph[i]);
-        if self.has_vmean {
-            to.vmean.push(from.vmean[i]);
-        }
-        if self.has_prev {
-            to.vel_prev.push(from.vel_prev[i]);
-            to.rho_prev.push(from.rho_prev[i]);
-        }
-        if self.has_rates_prev {
-            to.acc_prev.push(from.acc_prev[i]);
-            to.drho_prev.push(from.drho_prev[i]);
-        }
-        if self.has_atm {
-            to.rho_atm.push(from.rho_atm[i]);
         }
     }
 

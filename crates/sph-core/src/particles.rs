@@ -92,6 +92,37 @@ impl Particles {
         self.xsph.push(Vec2::zeros());
     }
 
+    /// Particle i of `from` onto the end, with every array `from` keeps.
+    pub fn push_from(&mut self, from: &Particles, i: usize) {
+        self.pos.push(from.pos[i]);
+        self.vel.push(from.vel[i]);
+        self.rho.push(from.rho[i]);
+        self.mass.push(from.mass[i]);
+        self.kind.push(from.kind[i]);
+        self.id.push(from.id[i]);
+        self.acc.push(from.acc[i]);
+        self.drho.push(from.drho[i]);
+        self.xsph.push(from.xsph[i]);
+        if !from.vmean.is_empty() {
+            self.vmean.push(from.vmean[i]);
+        }
+        if !from.vel_prev.is_empty() {
+            self.vel_prev.push(from.vel_prev[i]);
+            self.rho_prev.push(from.rho_prev[i]);
+        }
+        if !from.acc_prev.is_empty() {
+            self.acc_prev.push(from.acc_prev[i]);
+            self.drho_prev.push(from.drho_prev[i]);
+        }
+        if !from.rho_atm.is_empty() {
+            self.rho_atm.push(from.rho_atm[i]);
+        }
+        if !from.level.is_empty() {
+            self.level.push(from.level[i]);
+            self.hsml.push(from.hsml[i]);
+        }
+    }
+
     /// Drop the spare capacity left by building the scene one push at a time.
     pub fn shrink_to_fit(&mut self) {
         self.pos.shrink_to_fit();
