@@ -4,8 +4,7 @@
 
 Runs cases/wedge_drop_varres.toml (three levels, zones moving with the wedge,
 `resolution.adapt`) and cases/wedge_drop.toml uniform at the same finest dx
-with the same physics (the classic terms of the levels' case: Riemann terms
-and shifting are not yet carried with levels), alternately (`--rounds`
+with the same physics (Riemann pair terms and particle shifting), alternately (`--rounds`
 times, for the wall times' medians), and prints for each: particles at the
 start, level changes, wall time, the largest |V - V_uniform| to 25 ms (over
 the 6.15 m/s of the impact), the raw force's largest value and its time, and
@@ -29,10 +28,8 @@ parser.add_argument("--rounds", type=int, default=1)
 parser.add_argument("--threads", type=int, default=None)
 args = parser.parse_args()
 
-classic = ["physics.riemann=false", "physics.shifting=none", "physics.shifting_correction=none",
-           "physics.alpha=0.02", "physics.density_diffusion=fourtakas"]
 runs = {
-    "uniform": ("wedge_drop.toml", [f"resolution.dx={args.dx}"] + classic),
+    "uniform": ("wedge_drop.toml", [f"resolution.dx={args.dx}"]),
     "levels": ("wedge_drop_varres.toml", [f"resolution.dx={args.dx}"]),
 }
 V0 = 6.15

@@ -498,22 +498,20 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
             "resolution.zone[0].follow_body",
         ),
         (
-            "levels with particle shifting",
+            "levels with particle shifting over gathered pairs",
             good.clone(),
-            levels(&[zone, "physics.shifting=fickian"]),
-            "physics.shifting",
+            levels(&[
+                zone,
+                "physics.shifting=fickian",
+                "resolution.pair_loop=gather",
+            ]),
+            "resolution.pair_loop",
         ),
         (
             "levels with the fused scheme",
             good.clone(),
             levels(&[zone, "time.scheme=symplectic_fused"]),
             "time.scheme",
-        ),
-        (
-            "levels with Riemann terms",
-            good.clone(),
-            levels(&[zone, "physics.riemann=true"]),
-            "physics.riemann",
         ),
     ]);
     v

@@ -50,11 +50,16 @@ end = 1.0
 "#;
 
 fn blob() -> Case {
+    blob_with(&[])
+}
+
+fn blob_with(set: &[&str]) -> Case {
     let dir = common::scratch(&format!("levels_blob_{:?}", std::thread::current().id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("blob.toml");
     std::fs::write(&path, BLOB).unwrap();
-    sph_io::load_case(&path, &[]).unwrap()
+    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    sph_io::load_case(&path, &set).unwrap()
 }
 
 fn momentum(sim: &Simulation) -> (Vec2, f64) {
@@ -69,29 +74,110 @@ fn momentum(sim: &Simulation) -> (Vec2, f64) {
 /// The pulse sets every level moving (with pairs across both interfaces in
 /// it), and the total momentum stays at round-off of the momentum that
 /// moves: a pair term that took either particle's own h instead of the
-/// pair's h_ab would push the fine side and the coarse side unequally.
+/// pair's h_ab would push the fine side and the coarse side unequally. So
+/// with the classic terms, and with the Riemann terms, particle shifting and
+/// its Taylor correction (the drop test's physics).
 #[test]
 fn pair_terms_between_levels_conserve_momentum() {
-    let mut sim = Simulation::new(&blob()).unwrap();
-    let levels = sim.level_counts();
-    assert!(levels.iter().all(|&n| n > 100), "{levels:?}");
-    for _ in 0..150 {
-        sim.step().unwrap();
+    let riemann = [
+        "physics.riemann=true",
+        "physics.alpha=0",
+        "physics.density_diffusion=none",
+        "physics.shifting=fickian",
+        "physics.shifting_correction=taylor",
+    ];
+    for (terms, set) in [("classic", &[][..]), ("riemann, shifting", &riemann[..])] {
+        let mut sim = Simulation::new(&blob_with(set)).unwrap();
+        let levels = sim.level_counts();
+        assert!(levels.iter().all(|&n| n > 100), "{levels:?}");
+        for _ in 0..150 {
+            sim.step().unwrap();
+        }
+        let (p, moving) = momentum(&sim);
+        // Every level is moving.
+        let pt = &sim.particles;
+        for l in 0..3u8 {
+            let fastest = (0..pt.len())
+                .filter(|&i| pt.kind[i] == Kind::Fluid && pt.level[i] == l)
+                .map(|i| pt.vel[i].norm())
+                .fold(0.0, f64::max);
+            assert!(
+                fastest > 1e-3,
+                "{terms}: level {l} still: {fastest:.3e} m/s"
+            );
+        }
+        assert!(
+            p.norm() < 1e-12 * moving,
+            "{terms}: momentum {:.3e} against {moving:.3e} kg m/s moving",
+            p.norm()
+        );
+        println!("{terms}: momentum {:.2e} of {moving:.2e} moving", p.norm());
     }
-    let (p, moving) = momentum(&sim);
-    // Every level is moving.
-    let pt = &sim.particles;
-    for l in 0..3u8 {
-        let fastest = (0..pt.len())
-            .filter(|&i| pt.kind[i] == Kind::Fluid && pt.level[i] == l)
-            .map(|i| pt.vel[i].norm())
-            .fold(0.0, f64::max);
-        assert!(fastest > 1e-3, "level {l} still: {fastest:.3e} m/s");
-    }
+}
+
+/// Shifting's sums taken with each pair's own smoothing, and the shift
+/// scaled by each particle's h, reduce to the uniform run's when every
+/// particle is of one level: the blob with a level-0 zone over the whole tank
+/// follows the blob of one level to round-off, with the Riemann terms,
+/// Fickian shifting and its Taylor correction, while shifting itself moves
+/// the particles by far more than that.
+#[test]
+fn shifting_with_one_level_everywhere_is_the_uniform_runs() {
+    let physics = [
+        "physics.riemann=true",
+        "physics.alpha=0",
+        "physics.density_diffusion=none",
+    ];
+    let run = |levels: bool, shifting: bool| {
+        let mut set: Vec<String> = physics.iter().map(|s| s.to_string()).collect();
+        if shifting {
+            set.push("physics.shifting=fickian".into());
+            set.push("physics.shifting_correction=taylor".into());
+        }
+        if levels {
+            set.push("resolution.levels=2".into());
+            set.push("resolution.zone=[{level=0,box=[0.0,2.0,0.0,2.0]}]".into());
+        } else {
+            set.push("resolution.levels=1".into());
+            set.push("resolution.zone=[]".into());
+        }
+        let set: Vec<&str> = set.iter().map(|s| s.as_str()).collect();
+        let mut sim = Simulation::new(&blob_with(&set)).unwrap();
+        let start = sim.particles.pos.clone();
+        for _ in 0..100 {
+            sim.step().unwrap();
+        }
+        // Each water particle's place, keyed by where it started.
+        let pt = &sim.particles;
+        let mut out: Vec<([i64; 2], Vec2)> = (0..pt.len())
+            .filter(|&i| pt.kind[i] == Kind::Fluid)
+            .map(|i| {
+                let key = (start[i] / 0.005).map(|c| c.round() as i64);
+                ([key.x, key.y], pt.pos[i])
+            })
+            .collect();
+        out.sort_by_key(|(k, _)| *k);
+        out
+    };
+    let gap = |a: &[([i64; 2], Vec2)], b: &[([i64; 2], Vec2)]| {
+        assert_eq!(a.len(), b.len());
+        a.iter()
+            .zip(b)
+            .map(|((ka, xa), (kb, xb))| {
+                assert_eq!(ka, kb);
+                (xa - xb).norm()
+            })
+            .fold(0.0, f64::max)
+    };
+    let uniform = run(false, true);
+    let one_level = run(true, true);
+    let unshifted = run(false, false);
+    let (same, shifted) = (gap(&uniform, &one_level), gap(&uniform, &unshifted));
+    println!("one level against uniform {same:.2e} m; shifting moves {shifted:.2e} m");
+    assert!(shifted > 1e-5, "shifting moved nothing: {shifted:.2e} m");
     assert!(
-        p.norm() < 1e-12 * moving,
-        "momentum {:.3e} against {moving:.3e} kg m/s moving",
-        p.norm()
+        same < 1e-9,
+        "one level differs from uniform by {same:.2e} m"
     );
 }
 

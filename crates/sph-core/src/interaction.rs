@@ -671,16 +671,18 @@ fn half_pass_with_shifting<const MOMENTUM: bool, const DENSITY: bool>(
     cells: &CellList,
     out: Out,
 ) {
+    let taylor = pairs.prm.shifting_correction == ShiftingCorrection::Taylor;
     if pairs.levels.is_some() {
-        // Refused with levels (`config::levels`): shifting.
-        assert!(
-            out.sh.is_empty(),
-            "variable resolution takes no shifting sums"
-        );
-        half_pass::<MOMENTUM, DENSITY, NO_SHIFT, true>(pairs, cells, out)
+        if out.sh.is_empty() {
+            half_pass::<MOMENTUM, DENSITY, NO_SHIFT, true>(pairs, cells, out)
+        } else if taylor {
+            half_pass::<MOMENTUM, DENSITY, SHIFT_TAYLOR, true>(pairs, cells, out)
+        } else {
+            half_pass::<MOMENTUM, DENSITY, SHIFT_SUMS, true>(pairs, cells, out)
+        }
     } else if out.sh.is_empty() {
         half_pass::<MOMENTUM, DENSITY, NO_SHIFT, false>(pairs, cells, out)
-    } else if pairs.prm.shifting_correction == ShiftingCorrection::Taylor {
+    } else if taylor {
         half_pass::<MOMENTUM, DENSITY, SHIFT_TAYLOR, false>(pairs, cells, out)
     } else {
         half_pass::<MOMENTUM, DENSITY, SHIFT_SUMS, false>(pairs, cells, out)
@@ -838,7 +840,7 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const V
         xs.fill(Vec2::zeros());
         dr.fill(0.0);
         sh.fill(shifting::Sums::default());
-        let bracket = shifting::Bracket::new(prm);
+        let run_bracket = shifting::Bracket::new(prm);
         let first = block.start;
         let zero = f64x4::ZERO;
         for a in block.clone() {
@@ -856,6 +858,10 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const V
             // A wall takes no acceleration, and without DBC no density, but
             // it gives the later fluid of its block their share of the pair.
             let outside = fluid_a || (DENSITY && pairs.dbc);
+            let lanes_smoothing = match pairs.levels {
+                Some(l) if VARRES => Smoothing::of_pair(l.levels, h_a, h_a),
+                _ => pairs.uniform,
+            };
             let sums = HalfSums::<MOMENTUM, DENSITY, SHIFT, VARRES> {
                 pairs,
                 a,
@@ -865,13 +871,15 @@ fn half_pass<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const V
                 xs: &mut *xs,
                 dr: &mut *dr,
                 sh: &mut *sh,
-                bracket,
+                bracket: if VARRES {
+                    run_bracket.scaled(lanes_smoothing.kernel, lanes_smoothing.ratio)
+                } else {
+                    run_bracket
+                },
+                run_bracket,
                 lanes,
                 h_a,
-                lanes_smoothing: match pairs.levels {
-                    Some(l) if VARRES => Smoothing::of_pair(l.levels, h_a, h_a),
-                    _ => pairs.uniform,
-                },
+                lanes_smoothing,
                 sum_acc: Vec2::zeros(),
                 sum_xs: Vec2::zeros(),
                 sum_dr: 0.0,
@@ -991,7 +999,10 @@ struct HalfSums<
     xs: &'p mut [Vec2],
     dr: &'p mut [f64],
     sh: &'p mut [shifting::Sums],
+    /// Shifting's tensile bracket of the lanes' pairs (a's own h with
+    /// levels), and of the run's h (which `shift` scales to each pair's).
     bracket: shifting::Bracket,
+    run_bracket: shifting::Bracket,
     /// The lanes' constants for a's pairs (`Pairs::lanes`; with levels,
     /// its level's if a has its level's own h, `h_a`, else none).
     lanes: Option<Lanes>,
@@ -1058,9 +1069,9 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const VARRES: b
     }
 
     /// Particle shifting's shares of the pair (SHIFT): a's if `own`, b's if
-    /// `theirs`, from grad W = F r_ab. The pass is single-phase, so the
-    /// fluid is the water and every pair counts (as `shifting::all_sums`
-    /// takes them).
+    /// `theirs`, from grad W = F r_ab of the pair's smoothing `sm`. The pass
+    /// is single-phase, so the fluid is the water and every pair counts (as
+    /// `shifting::all_sums` takes them).
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn shift(
@@ -1070,6 +1081,7 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const VARRES: b
         r: f64,
         fr: f64,
         grad: &Vec2,
+        sm: &Smoothing,
         own: bool,
         theirs: bool,
     ) {
@@ -1077,7 +1089,12 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const VARRES: b
         let a = self.a;
         let g = SHIFT == SHIFT_TAYLOR;
         let d_rho = if g { f.rho[b] - f.rho[a] } else { 0.0 };
-        let t = self.bracket.terms(r_ab, r, fr, grad, d_rho);
+        let bracket = if VARRES {
+            self.run_bracket.scaled(sm.kernel, sm.ratio)
+        } else {
+            self.bracket
+        };
+        let t = bracket.terms(r_ab, r, fr, grad, d_rho);
         if own {
             self.sum_sh.add_own(&t, f.mass[b] * f.inv_rho[b], g);
         }
@@ -1105,7 +1122,7 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const VARRES: b
         let grad = r_ab * fr;
         self.own(b, &r_ab, m, r, &grad, &sm);
         if SHIFT != NO_SHIFT && self.fluid_a {
-            self.shift(b, &r_ab, r, fr, &grad, true, false);
+            self.shift(b, &r_ab, r, fr, &grad, &sm, true, false);
         }
     }
 }
@@ -1165,7 +1182,7 @@ impl<const MOMENTUM: bool, const DENSITY: bool, const SHIFT: u8, const VARRES: b
         // and the compiler drops its terms; a test here measured 0.5 % more
         // instructions.)
         if SHIFT != NO_SHIFT {
-            self.shift(b, &r_ab, r, fr, &grad, self.fluid_a, fluid_b);
+            self.shift(b, &r_ab, r, fr, &grad, &sm, self.fluid_a, fluid_b);
         }
         match (self.fluid_a, fluid_b) {
             (true, true) => {

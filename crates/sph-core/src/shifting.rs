@@ -164,6 +164,17 @@ impl Bracket {
         }
     }
 
+    /// The bracket of a pair of smoothing length `ratio` times the run's h
+    /// (variable resolution, `kernel` the pair's): W_ab / W(ratio dx), since
+    /// a 2D kernel scales as 1 / h^2 at a fixed r / h.
+    #[inline(always)]
+    pub fn scaled(&self, kernel: crate::kernel::Kernel, ratio: f64) -> Self {
+        Bracket {
+            kernel,
+            inv_w_dx: self.inv_w_dx * ratio * ratio,
+        }
+    }
+
     /// W_ab / W(dx) from F(r).
     #[inline(always)]
     fn ratio(&self, r: f64, f: f64) -> f64 {
@@ -345,21 +356,25 @@ pub fn displacements(
 ) {
     sums_out.resize(pos.len(), Sums::default());
     all_sums(prm, cells, pos, rho, mass, kind, sums_out);
-    displacements_from(prm, vel, kind, dt, sums_out, out);
+    displacements_from(prm, vel, kind, &[], dt, sums_out, out);
 }
 
 /// The shift of each particle for a step dt from its sums (gathered by
-/// [`all_sums`], or taken along by the density pass).
+/// [`all_sums`], or taken along by the density pass). With variable
+/// resolution `hsml` holds each particle's smoothing length, and D and the
+/// cap scale with it (h_a and its spacing h_a dx / h); else it is empty.
 pub fn displacements_from(
     prm: &Params,
     vel: &[Vec2],
     kind: &[Kind],
+    hsml: &[f64],
     dt: f64,
     sums: &[Sums],
     out: &mut [Vec2],
 ) {
     let ah = prm.shifting_coef * prm.h * dt;
     let cap = MAX_SHIFT * prm.dx;
+    let inv_h = 1.0 / prm.h;
     let surface = prm.shifting == Shifting::Fickian;
     out.par_iter_mut().enumerate().for_each(|(a, d)| {
         *d = Vec2::zeros();
@@ -367,7 +382,13 @@ pub fn displacements_from(
             return;
         }
         let s = sums[a];
-        let mut dr = -s.grad_c * (ah * vel[a].norm());
+        let scale = if hsml.is_empty() {
+            1.0
+        } else {
+            hsml[a] * inv_h
+        };
+        let cap = cap * scale;
+        let mut dr = -s.grad_c * (ah * scale * vel[a].norm());
         if surface {
             let lambda = s.lambda();
             if lambda < SURFACE {
@@ -444,6 +465,66 @@ mod tests {
             .filter(|&i| pt.kind[i] == Kind::Fluid)
             .map(|i| pt.pos[i].y)
             .fold(f64::MIN, f64::max)
+    }
+
+    /// With variable resolution a pair of twice the run's h takes the
+    /// bracket of a run at twice the spacing: W(r) / W(dx) at the same r / h.
+    #[test]
+    fn a_coarser_pair_takes_the_bracket_of_its_own_spacing() {
+        use crate::kernel::{Kernel, KernelKind};
+        let (h, dx) = (0.013, 0.01);
+        for kind in [KernelKind::Wendland, KernelKind::CubicSpline] {
+            let (fine, coarse) = (Kernel::new(kind, h), Kernel::new(kind, 2.0 * h));
+            let run = Bracket {
+                kernel: fine,
+                inv_w_dx: 1.0 / fine.w(dx),
+            };
+            let own = Bracket {
+                kernel: coarse,
+                inv_w_dx: 1.0 / coarse.w(2.0 * dx),
+            };
+            let scaled = run.scaled(coarse, 2.0);
+            for i in 1..50 {
+                let r = i as f64 * 0.001;
+                let (a, b) = (scaled.ratio(r, coarse.f(r)), own.ratio(r, coarse.f(r)));
+                assert!(
+                    (a - b).abs() <= 1e-12 * b.max(1.0),
+                    "{kind:?} r {r}: {a} {b}"
+                );
+            }
+        }
+    }
+
+    /// A particle of twice the run's h is shifted twice as far for the same
+    /// sums (D = A h |v| dt), and its cap is twice the run's (0.1 of its
+    /// own spacing).
+    #[test]
+    fn the_shift_scales_with_the_particles_smoothing_length() {
+        let (sim, _) = shifts("surface", 0.0);
+        let prm = &sim.params;
+        let inside = Sums {
+            l: [1.0, 0.0, 1.0],
+            ..Sums::default()
+        };
+        let shift = |grad: f64, h: f64| {
+            let s = Sums {
+                grad_c: Vec2::new(grad, 0.0),
+                ..inside
+            };
+            let mut out = vec![Vec2::zeros()];
+            let (vel, kind) = ([Vec2::new(1.0, 0.0)], [Kind::Fluid]);
+            displacements_from(prm, &vel, &kind, &[h], 1e-4, &[s], &mut out);
+            -out[0].x
+        };
+        let small = 1e-3 / (prm.shifting_coef * prm.h * 1e-4);
+        let (a, b) = (shift(small, prm.h), shift(small, 2.0 * prm.h));
+        assert!(
+            (a - 1e-3).abs() < 1e-15 && (b - 2e-3).abs() < 1e-15,
+            "{a} {b}"
+        );
+        let (a, b) = (shift(1e9, prm.h), shift(1e9, 2.0 * prm.h));
+        assert!((a - MAX_SHIFT * prm.dx).abs() < 1e-15, "cap {a}");
+        assert!((b - 2.0 * MAX_SHIFT * prm.dx).abs() < 1e-15, "cap {b}");
     }
 
     #[test]

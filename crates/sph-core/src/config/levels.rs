@@ -1,7 +1,7 @@
 //! Variable resolution: the levels of particle spacing and the zones that
 //! set them (`[resolution]` `levels` and `[[resolution.zone]]`).
 
-use super::{finite, Case, CaseError, DensityDiffusion, Scheme, Shifting};
+use super::{finite, Case, CaseError, DensityDiffusion, PairLoop, Scheme, Shifting};
 use serde::{Deserialize, Serialize};
 
 /// The most levels a case may have: spacings dx, 2 dx, 4 dx, 8 dx.
@@ -119,8 +119,9 @@ impl Case {
                 format!("must be a positive number, got {}", r.transition),
             ));
         }
-        // What the first increment of variable resolution carries: the
-        // classic single-phase terms in the symplectic scheme, on one process.
+        // What variable resolution carries so far: the single-phase terms
+        // (classic or Riemann, with or without shifting) in the symplectic
+        // scheme, on one process.
         let refuse = |key: &str, what: String| {
             Err(CaseError::new(
                 key,
@@ -130,11 +131,13 @@ impl Case {
         if self.air.as_ref().is_some_and(|a| a.enabled) {
             return refuse("air", "a two-phase run".into());
         }
-        if self.physics.shifting != Shifting::None {
-            return refuse("physics.shifting", format!("{:?}", self.physics.shifting));
-        }
-        if self.physics.riemann {
-            return refuse("physics.riemann", "Riemann pair terms".into());
+        // Shifting's sums with levels ride along in the half pass, which
+        // takes each pair's own smoothing; the gathered sums have one h.
+        if self.physics.shifting != Shifting::None && r.pair_loop == PairLoop::Gather {
+            return refuse(
+                "resolution.pair_loop",
+                "\"gather\" with physics.shifting".into(),
+            );
         }
         if self.physics.density_diffusion == DensityDiffusion::Antuono {
             return refuse("physics.density_diffusion", "\"antuono\"".into());
