@@ -768,6 +768,19 @@ fn the_half_pair_loop_matches_the_gather() {
             60,
         ),
         (
+            // The Riemann terms with levels (shifting's sums need the half
+            // pass with levels, so none here).
+            "wedge with levels (half, body), riemann",
+            "wedge_varres.toml",
+            vec![
+                "resolution.dx=0.005",
+                "physics.riemann=true",
+                "physics.alpha=0",
+                "physics.density_diffusion=none",
+            ],
+            60,
+        ),
+        (
             "dam break with levels",
             "dam_break.toml",
             vec![

@@ -309,31 +309,50 @@ impl CellList {
         mut f: V,
     ) -> V {
         debug_assert!(span <= SPAN.max(self.wide_span));
-        let mut each = |centre: &Vec2, image: Option<&Mirror>| {
-            let (c, nx) = (self.cell_index(centre) as usize, self.nx);
+        let (c, nx) = (self.cell_index(x) as usize, self.nx);
+        for k in 0..=2 * span {
+            let c0 = c + k * nx - span * nx;
+            let run = self.start[c0 - span] as usize..self.start[c0 + span + 1] as usize;
+            for b in run {
+                let r = x - pos[b];
+                let r2 = r.norm_squared();
+                if r2 < s2 {
+                    f.visit(b, r, r2, false);
+                }
+            }
+        }
+        if let Some(m) = mirror {
+            self.visit_span_images(pos, x, span, s2, m, &mut f);
+        }
+        f
+    }
+
+    /// [`Self::visit_images`] over the stencil of `span` cells each way
+    /// about the image of `x` (variable resolution's wider reach).
+    #[inline(always)]
+    fn visit_span_images<V: Visit>(
+        &self,
+        pos: &[Vec2],
+        x: &Vec2,
+        span: usize,
+        s2: f64,
+        m: &Mirror,
+        f: &mut V,
+    ) {
+        if (x.x - m.x0).powi(2) < s2 {
+            let (c, nx) = (self.cell_index(&m.image(x)) as usize, self.nx);
             for k in 0..=2 * span {
                 let c0 = c + k * nx - span * nx;
                 let run = self.start[c0 - span] as usize..self.start[c0 + span + 1] as usize;
-                for (b, p) in pos[run.clone()].iter().enumerate() {
-                    let b = b + run.start;
-                    let r = match image {
-                        None => x - p,
-                        Some(m) => x - m.image(p),
-                    };
+                for b in run {
+                    let r = x - m.image(&pos[b]);
                     let r2 = r.norm_squared();
                     if r2 < s2 {
-                        f.visit(b, r, r2, image.is_some());
+                        f.visit(b, r, r2, true);
                     }
                 }
             }
-        };
-        each(x, None);
-        if let Some(m) = mirror {
-            if (x.x - m.x0).powi(2) < s2 {
-                each(&m.image(x), Some(m));
-            }
         }
-        f
     }
 
     /// The images across `m` closer to `x` than sqrt(s2), to `f.visit` with
@@ -475,20 +494,7 @@ impl CellList {
             }
         }
         if let (true, Some(m)) = (outside, mirror) {
-            if (x.x - m.x0).powi(2) < s2 {
-                let (c, nx) = (self.cell_index(&m.image(x)) as usize, self.nx);
-                for k in 0..=2 * span {
-                    let c0 = c + k * nx - span * nx;
-                    let run = self.start[c0 - span] as usize..self.start[c0 + span + 1] as usize;
-                    for b in run {
-                        let r = x - m.image(&pos[b]);
-                        let r2 = r.norm_squared();
-                        if r2 < s2 {
-                            f.visit(b, r, r2, true);
-                        }
-                    }
-                }
-            }
+            self.visit_span_images(pos, x, span, s2, m, &mut f);
         }
         f
     }

@@ -97,16 +97,11 @@ impl Levels {
         }
         let n = case.resolution.levels as usize;
         let h0 = case.h();
-        Some(Levels {
+        let mut lv = Levels {
             n,
             h: std::array::from_fn(|l| h0 * (1u32 << l) as f64),
             kind: case.physics.kernel,
-            zones: case
-                .resolution
-                .zone
-                .iter()
-                .map(|z| (z.clone(), open_edges(case, z)))
-                .collect(),
+            zones: Vec::new(),
             transition: case.resolution.transition,
             tank: (case.tank().width, case.tank().height),
             plane: case.symmetry_plane().unwrap_or(f64::NEG_INFINITY),
@@ -116,7 +111,11 @@ impl Levels {
             shift: Vec2::zeros(),
             dx0: case.resolution.dx,
             inv_h0: 1.0 / h0,
-        })
+        };
+        lv.zones = (case.resolution.zone.iter())
+            .map(|z| (z.clone(), lv.open_edges(&z.bounds)))
+            .collect();
+        Some(lv)
     }
 
     /// The smoothing length of a particle of `level` at `x`: its level's,
@@ -180,7 +179,9 @@ impl Levels {
         x.x > self.plane.max(0.0) && x.x < self.tank.0 && x.y > 0.0 && x.y < self.tank.1
     }
 
-    /// Which edges of the box `b` face the tank's inside (`open_edges`).
+    /// Which edges of the box `b` face the tank's inside, where coarser
+    /// water can be: not one on or past a wall, nor on or past the symmetry
+    /// plane (whose images are of the zone's level).
     fn open_edges(&self, b: &[f64; 4]) -> [bool; 4] {
         let tol = 1e-9 * self.dx0;
         [
@@ -311,22 +312,6 @@ impl Levels {
             span: self.span(r),
         }
     }
-}
-
-/// Which edges of a zone face the tank's inside, where coarser water can
-/// be: not one on or past a wall, nor on or past the symmetry plane (whose
-/// images are of the zone's level).
-fn open_edges(case: &Case, z: &Zone) -> [bool; 4] {
-    let t = case.tank();
-    let tol = 1e-9 * case.resolution.dx;
-    let plane = case.symmetry_plane().unwrap_or(f64::NEG_INFINITY);
-    let b = z.bounds;
-    [
-        b[0] > tol && b[0] > plane + tol,
-        b[1] < t.width - tol,
-        b[2] > tol,
-        b[3] < t.height - tol,
-    ]
 }
 
 /// The relaxation of the interfaces before the run: each water particle
