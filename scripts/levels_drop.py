@@ -1,6 +1,7 @@
 """The drop test with zones following the wedge against the uniform drop test (issue 28).
 
     python scripts/levels_drop.py [out_root] [--dx 0.005] [--rounds 1] [--threads N]
+        [--set KEY=VALUE ...] [--uniform-from DIR]
 
 Runs cases/wedge_drop_varres.toml (three levels, zones moving with the wedge,
 `resolution.adapt`) and cases/wedge_drop.toml uniform at the same finest dx
@@ -10,7 +11,10 @@ start, level changes, wall time, the largest |V - V_uniform| to 25 ms (over
 the 6.15 m/s of the impact), the raw force's largest value and its time, and
 the force averaged over blocks of 5 ms against the uniform run's. Issue 28
 asks, at 2.5 mm: velocity and force within 2 % of the uniform run, at <= 30 %
-of its wall time.
+of its wall time. `--set` overrides the levels' case only (for example its
+zones: `--set 'resolution.zone=[{level=0,band=0.15},{level=1,band=0.3}]'`);
+`--uniform-from` takes the uniform run already in DIR (made by this script
+at the same dx) instead of running it again, its wall time as it was.
 """
 import argparse
 import statistics
@@ -26,11 +30,13 @@ parser.add_argument("out_root", nargs="?", type=Path, default=Path("out/levels_d
 parser.add_argument("--dx", type=float, default=0.005)
 parser.add_argument("--rounds", type=int, default=1)
 parser.add_argument("--threads", type=int, default=None)
+parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+parser.add_argument("--uniform-from", type=Path, default=None)
 args = parser.parse_args()
 
 runs = {
     "uniform": ("wedge_drop.toml", [f"resolution.dx={args.dx}"]),
-    "levels": ("wedge_drop_varres.toml", [f"resolution.dx={args.dx}"]),
+    "levels": ("wedge_drop_varres.toml", [f"resolution.dx={args.dx}"] + args.set),
 }
 V0 = 6.15
 
@@ -42,8 +48,15 @@ def body(out):
 
 walls = {name: [] for name in runs}
 result = {}
+if args.uniform_from:
+    import json
+    summary = json.loads((args.uniform_from / "summary.json").read_text())
+    walls["uniform"].append(summary["wall_seconds"])
+    result["uniform"] = (summary, body(args.uniform_from))
 for _ in range(args.rounds):
     for name, (case, sets) in runs.items():
+        if name == "uniform" and args.uniform_from:
+            continue
         out = args.out_root / name
         res = sph.run(ROOT / "cases" / case, out, overrides=sets, threads=args.threads,
                       overwrite=True)
@@ -77,4 +90,6 @@ for name in runs:
     print(f"| {name} | {parts} | {s.get('level_splits', 0)} / {s.get('level_merges', 0)} | {wall:.1f}{wr} | "
           f"{dv} | {peak} | {fb} |", flush=True)
 print(f"python scripts/levels_drop.py {args.out_root} --dx {args.dx} --rounds {args.rounds}"
-      + (f" --threads {args.threads}" if args.threads else ""))
+      + (f" --threads {args.threads}" if args.threads else "")
+      + "".join(f" --set '{s}'" for s in args.set)
+      + (f" --uniform-from {args.uniform_from}" if args.uniform_from else ""))

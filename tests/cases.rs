@@ -498,6 +498,54 @@ fn bad_inputs() -> Vec<(&'static str, String, Vec<String>, &'static str)> {
             "resolution.zone[0].follow_body",
         ),
         (
+            "a band about a body the case has not",
+            good.clone(),
+            levels(&[
+                "resolution.adapt=true",
+                "resolution.zone=[{level=0,band=0.1}]",
+            ]),
+            "resolution.zone[0].band",
+        ),
+        (
+            "a zone with a box and a band",
+            wedge.clone(),
+            levels(&[
+                "resolution.adapt=true",
+                "resolution.zone=[{level=0,band=0.1,box=[0.4,0.6,0.2,1]}]",
+            ]),
+            "not both",
+        ),
+        (
+            "a zone with neither a box nor a band",
+            wedge.clone(),
+            levels(&["resolution.adapt=true", "resolution.zone=[{level=0}]"]),
+            "needs box",
+        ),
+        (
+            "a band of negative width",
+            wedge.clone(),
+            levels(&[
+                "resolution.adapt=true",
+                "resolution.zone=[{level=0,band=-0.1}]",
+            ]),
+            "resolution.zone[0].band",
+        ),
+        (
+            "a band without level changes",
+            wedge.clone(),
+            levels(&["resolution.zone=[{level=0,band=0.1}]"]),
+            "resolution.zone[0].band",
+        ),
+        (
+            "a band told to follow the body",
+            wedge.clone(),
+            levels(&[
+                "resolution.adapt=true",
+                "resolution.zone=[{level=0,band=0.1,follow_body=true}]",
+            ]),
+            "resolution.zone[0].follow_body",
+        ),
+        (
             "levels with particle shifting over gathered pairs",
             good.clone(),
             levels(&[

@@ -190,6 +190,7 @@ fn the_scene_of_levels_tiles_the_water() {
     let case = blob();
     let parts = sph_core::scene::build_particles(&case);
     let (dx, h) = (case.resolution.dx, case.h());
+    let lv = sph_core::levels::Levels::of(&case).unwrap();
     let fluid: Vec<usize> = (0..parts.len())
         .filter(|&i| parts.kind[i] == Kind::Fluid)
         .collect();
@@ -197,7 +198,7 @@ fn the_scene_of_levels_tiles_the_water() {
     assert!((volume - 0.96 * 0.8).abs() < 1e-9, "volume {volume}");
     for &i in &fluid {
         let (l, x) = (parts.level[i], parts.pos[i]);
-        assert_eq!(l, case.level_at([x.x, x.y]), "particle at {x:?}");
+        assert_eq!(l, lv.level_at(&x), "particle at {x:?}");
         let s = dx * f64::from(1u32 << l);
         assert!((parts.mass[i] / parts.rho[i] - s * s).abs() < 1e-9 * s * s);
         let hl = h * f64::from(1u32 << l);
@@ -449,7 +450,7 @@ fn level_changes_conserve_mass_and_momentum() {
 fn zones_follow_the_body_down() {
     let sets = ["resolution.dx=0.01", "time.end=0.012"];
     let case = common::load("wedge_drop_varres.toml", &sets);
-    let bottom = case.resolution.zone[0].bounds[2];
+    let bottom = case.resolution.zone[0].bounds.unwrap()[2];
     let mut sim = Simulation::new(&case).unwrap();
     let m0 = fluid_totals(&sim.particles).0;
     while sim.time < 0.012 {
@@ -477,4 +478,50 @@ fn zones_follow_the_body_down() {
     bad.resolution.adapt = false;
     let err = bad.validate().unwrap_err().to_string();
     assert!(err.contains("resolution.zone[0].follow_body"), "{err}");
+}
+
+/// A band about the falling wedge (`band` zones): as the wedge falls the
+/// band goes with it, so at the end every water particle within the finest
+/// band's inner part (its own h there) is of level 0 and every one well
+/// beyond the coarser band is of the coarsest level, while the water keeps
+/// its mass.
+#[test]
+fn a_band_follows_the_falling_body() {
+    let sets = [
+        "resolution.dx=0.01",
+        "time.end=0.012",
+        "resolution.zone=[{level=0,band=0.1},{level=1,band=0.2}]",
+    ];
+    let case = common::load("wedge_drop_varres.toml", &sets);
+    let mut sim = Simulation::new(&case).unwrap();
+    let m0 = fluid_totals(&sim.particles).0;
+    while sim.time < 0.012 {
+        sim.step().unwrap();
+    }
+    let b = sim.body.as_ref().unwrap();
+    let fall = b.keel0.y - b.keel.y;
+    let c = sim.level_changes;
+    let p = &sim.particles;
+    let (mut near, mut far) = (0, 0);
+    for i in (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid) {
+        let q = sph_core::body::rotate(p.pos[i] - b.keel, -b.theta);
+        let d = b.surface.distance(&q);
+        // A particle one spacing of its own level inside a band's edge has
+        // had a step to change; the lattice of the coarser level is coarse.
+        if d < 0.1 - 0.04 {
+            near += 1;
+            assert_eq!(p.level[i], 0, "at {:?}, {d:.3} m from the body", p.pos[i]);
+        } else if d > 0.2 + 0.04 {
+            far += 1;
+            assert_eq!(p.level[i], 2, "at {:?}, {d:.3} m from the body", p.pos[i]);
+        }
+    }
+    println!("fell {fall:.4} m; {near} fine near, {far} coarse far; {c:?}");
+    assert!(fall > 0.05, "the wedge fell {fall} m");
+    assert!(
+        near > 100 && far > 100 && c.splits > 20,
+        "{near} {far} {c:?}"
+    );
+    let m1 = fluid_totals(&sim.particles).0;
+    assert!((m1 - m0).abs() < 1e-13 * m0);
 }

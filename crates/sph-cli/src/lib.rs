@@ -178,9 +178,8 @@ fn print_levels(
             .zone
             .iter()
             .filter(|z| z.level as usize == lv)
-            .map(|z| {
-                let b = z.bounds;
-                format!(
+            .map(|z| match (z.bounds, z.band) {
+                (Some(b), _) => format!(
                     "x {} to {}, y {} to {}{}",
                     sig(b[0]),
                     sig(b[1]),
@@ -191,7 +190,9 @@ fn print_levels(
                     } else {
                         ""
                     }
-                )
+                ),
+                (None, Some(d)) => format!("within {} m of the body (moving with it)", sig(d)),
+                (None, None) => unreachable!("a validated zone has a box or a band"),
             })
             .collect();
         let place = if lv + 1 == l.n {

@@ -31,6 +31,7 @@
 
 use crate::levels::Levels;
 use crate::particles::{Kind, Particles, Vec2};
+use rayon::prelude::*;
 
 /// Level changes of one pass.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -67,36 +68,41 @@ pub fn change_levels(lv: &Levels, pt: &mut Particles) -> Changes {
     let n = pt.len();
     let mut changes = Changes::default();
     let mut role = vec![Role::Keep; n];
-    // Splits.
-    for (i, r) in role.iter_mut().enumerate() {
+    // Splits: each particle's test is its own, so they run in parallel.
+    role.par_iter_mut().enumerate().for_each(|(i, r)| {
         let l = pt.level[i];
         if pt.kind[i] != Kind::Fluid || l == 0 {
-            continue;
+            return;
         }
         // Each daughter where the finer level is wanted, and inside the
         // water's bounds (not across the symmetry plane or a wall).
         let ds = daughters(lv, l, &pt.pos[i]);
         if ds.iter().all(|d| lv.level_at(d) < l && lv.inside(d)) {
             *r = Role::Split;
-            changes.splits += 1;
         }
-    }
-    // Merges: the candidates of each level binned by the coarser level's
-    // cells, taken four at a time in their order.
+    });
+    changes.splits = role.iter().filter(|r| **r == Role::Split).count();
+    // Merges: the candidates of each level (found in parallel) binned by the
+    // coarser level's cells, taken four at a time in their order.
+    let candidate: Vec<bool> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let l = pt.level[i];
+            pt.kind[i] == Kind::Fluid
+                && role[i] == Role::Keep
+                && (l as usize + 1) < lv.n
+                && lv.level_at(&pt.pos[i]) > l
+        })
+        .collect();
     let mut bins: std::collections::BTreeMap<(u8, i64, i64), Vec<usize>> = Default::default();
-    for (i, r) in role.iter().enumerate() {
+    for i in (0..n).filter(|&i| candidate[i]) {
         let l = pt.level[i];
-        if pt.kind[i] != Kind::Fluid || *r != Role::Keep || l as usize + 1 >= lv.n {
-            continue;
-        }
-        if lv.level_at(&pt.pos[i]) > l {
-            let s = lv.spacing(l + 1);
-            let (cx, cy) = (
-                (pt.pos[i].x / s).floor() as i64,
-                (pt.pos[i].y / s).floor() as i64,
-            );
-            bins.entry((l, cx, cy)).or_default().push(i);
-        }
+        let s = lv.spacing(l + 1);
+        let (cx, cy) = (
+            (pt.pos[i].x / s).floor() as i64,
+            (pt.pos[i].y / s).floor() as i64,
+        );
+        bins.entry((l, cx, cy)).or_default().push(i);
     }
     for ((l, _, _), members) in &bins {
         for g in members.chunks_exact(4) {

@@ -144,6 +144,50 @@ fn edge_normal(a: Vec2, b: Vec2) -> Vec2 {
 }
 
 impl Surface {
+    /// The surface of the body of `config` (`min_side`: the wedge's least
+    /// side height, its particle layers' depth).
+    pub fn of(config: &Body, min_side: f64) -> Self {
+        use crate::config::Shape;
+        match config.shape {
+            Shape::Wedge => Surface::wedge(config, min_side),
+            Shape::Circle => Surface::Circle {
+                radius: config.half_breadth(),
+            },
+            Shape::Outline => {
+                let o = crate::outline::Outline::from_points(&config.points, 0.0)
+                    .expect("a validated case has a valid outline");
+                Surface::polygon(&o.points)
+            }
+        }
+    }
+
+    /// The distance from the keel (the frame's origin) to the surface's
+    /// farthest point.
+    pub fn radius(&self) -> f64 {
+        match self {
+            Surface::Circle { radius } => 2.0 * radius,
+            Surface::Polygon { faces, .. } => faces
+                .iter()
+                .map(|f| f.a.norm().max(f.b.norm()))
+                .fold(0.0, f64::max),
+        }
+    }
+
+    /// The distance from a point to the surface, zero inside (variable
+    /// resolution's bands about the body).
+    pub fn distance(&self, q: &Vec2) -> f64 {
+        if self.contains(q) {
+            return 0.0;
+        }
+        match self {
+            Surface::Circle { radius } => (q - Vec2::new(0.0, *radius)).norm() - radius,
+            Surface::Polygon { faces, .. } => faces
+                .iter()
+                .map(|f| f.distance(q))
+                .fold(f64::INFINITY, f64::min),
+        }
+    }
+
     /// The wedge's faces (`wedge_faces`) and its ring: keel, right knuckle,
     /// the tops of the sides, left knuckle.
     pub fn wedge(cfg: &Body, min_side: f64) -> Self {
@@ -664,18 +708,7 @@ pub struct RigidBody {
 
 impl RigidBody {
     pub fn new(config: &Body, dx: f64, layers: usize, half: bool) -> Self {
-        use crate::config::Shape;
-        let surface = match config.shape {
-            Shape::Wedge => Surface::wedge(config, layers as f64 * dx),
-            Shape::Circle => Surface::Circle {
-                radius: config.half_breadth(),
-            },
-            Shape::Outline => {
-                let o = crate::outline::Outline::from_points(&config.points, 0.0)
-                    .expect("a validated case has a valid outline");
-                Surface::polygon(&o.points)
-            }
-        };
+        let surface = Surface::of(config, layers as f64 * dx);
         let offset = config.probe_offset * dx;
         let mut probes = surface.probes(dx, offset);
         if half {

@@ -48,11 +48,22 @@
 //! `resolution.adapt` particles then change level where they cross a zone's
 //! edge (`adapt.rs`), else they keep it. The zones do not move.
 
+use crate::body::{rotate, RigidBody, Surface};
 use crate::cells::{CellList, Mirror, SPAN};
 use crate::config::{Case, Zone};
 use crate::kernel::{Kernel, KernelKind};
 use crate::particles::Vec2;
 use rayon::prelude::*;
+
+/// The body that bands lie about: its surface in its own frame, how far
+/// from the keel the widest band reaches, and its keel and heel now.
+#[derive(Debug, Clone)]
+struct Around {
+    surface: Surface,
+    reach: f64,
+    keel: Vec2,
+    theta: f64,
+}
 
 /// Levels in a table (`config::MAX_LEVELS`).
 const MAX: usize = crate::config::MAX_LEVELS as usize;
@@ -83,8 +94,12 @@ pub struct Levels {
     /// Particles change level where they cross a zone's edge (`adapt.rs`).
     pub adapt: bool,
     /// How far the zones that follow the body have moved: the keel's
-    /// displacement, set by the solver before each pass of level changes.
+    /// displacement, set by the solver before each pass of level changes
+    /// ([`Self::follow`]).
     pub shift: Vec2,
+    /// The body's surface and where it is now, for the zones that are bands
+    /// about it; none without such a zone.
+    around: Option<Around>,
     /// The finest spacing.
     dx0: f64,
     inv_h0: f64,
@@ -111,19 +126,78 @@ impl Levels {
             shift: Vec2::zeros(),
             dx0: case.resolution.dx,
             inv_h0: 1.0 / h0,
+            around: None,
         };
+        // A band's edge lies in the water all round, so it is open; a box's
+        // edges on walls or the symmetry plane are not.
         lv.zones = (case.resolution.zone.iter())
-            .map(|z| (z.clone(), lv.open_edges(&z.bounds)))
+            .map(|z| (z.clone(), z.bounds.map_or([true; 4], |b| lv.open_edges(&b))))
             .collect();
+        if let Some(b) = case
+            .body
+            .as_ref()
+            .filter(|_| lv.zones.iter().any(|(z, _)| z.band.is_some()))
+        {
+            let k = b.keel.expect("a resolved case places the keel");
+            let dx = case.resolution.dx;
+            let surface = Surface::of(b, case.body_layers() as f64 * dx);
+            let widest = (lv.zones.iter())
+                .filter_map(|(z, _)| z.band)
+                .fold(0.0, f64::max);
+            lv.around = Some(Around {
+                reach: surface.radius() + widest,
+                surface,
+                keel: Vec2::new(k[0], k[1]),
+                theta: b.heel_deg.to_radians(),
+            });
+        }
         Some(lv)
+    }
+
+    /// The zones that move with the body take its place now: the boxes its
+    /// keel's displacement, the bands its keel and heel.
+    pub fn follow(&mut self, body: &RigidBody) {
+        self.shift = body.keel - body.keel0;
+        if let Some(a) = &mut self.around {
+            (a.keel, a.theta) = (body.keel, body.theta);
+        }
+    }
+
+    /// How deep `x` lies inside zone `z` (whose open edges are `open`), if
+    /// it does: for a box, its distance from the nearest open edge (infinite
+    /// with none); for a band of width d, d less its distance from the body.
+    /// `dist` holds x's distance from the body once a band has asked for it,
+    /// so that every band of a point shares one.
+    fn depth(&self, z: &Zone, open: &[bool; 4], x: &Vec2, dist: &mut Option<f64>) -> Option<f64> {
+        if let Some(d) = z.band {
+            let r = *dist.get_or_insert_with(|| self.body_distance(x));
+            return (r < d).then_some(d - r);
+        }
+        let b = z.moved([self.shift.x, self.shift.y])?;
+        if !(x.x >= b[0] && x.x < b[1] && x.y >= b[2] && x.y < b[3]) {
+            return None;
+        }
+        // A zone that moves has the edges of where it is now.
+        let open = if z.follow_body {
+            self.open_edges(&b)
+        } else {
+            *open
+        };
+        let d = [x.x - b[0], b[1] - x.x, x.y - b[2], b[3] - x.y];
+        Some(
+            (0..4)
+                .filter(|&i| open[i])
+                .map(|i| d[i])
+                .fold(f64::INFINITY, f64::min),
+        )
     }
 
     /// The smoothing length of a particle of `level` at `x`: its level's,
     /// or, within `transition` coarser h of a zone's edge where the next
     /// coarser level begins, up to that level's h at the edge.
     pub fn smoothing(&self, level: u8, x: &Vec2) -> f64 {
-        let shift = [self.shift.x, self.shift.y];
         let mut h = self.h[level as usize];
+        let mut dist = None;
         let tol = 1e-6 * self.h[0];
         let x = &Vec2::new(
             x.x.clamp(tol, self.tank.0 - tol),
@@ -136,21 +210,8 @@ impl Levels {
             let depth = self
                 .zones
                 .iter()
-                .filter(|(z, _)| (z.level as usize) < k && z.contains_moved([x.x, x.y], shift))
-                .map(|(z, open)| {
-                    let b = z.moved(shift);
-                    // A zone that moves has the edges of where it is now.
-                    let open = if z.follow_body {
-                        self.open_edges(&b)
-                    } else {
-                        *open
-                    };
-                    let d = [x.x - b[0], b[1] - x.x, x.y - b[2], b[3] - x.y];
-                    (0..4)
-                        .filter(|&i| open[i])
-                        .map(|i| d[i])
-                        .fold(f64::INFINITY, f64::min)
-                })
+                .filter(|(z, _)| (z.level as usize) < k)
+                .filter_map(|(z, open)| self.depth(z, open, x, &mut dist))
                 .fold(0.0, f64::max);
             // h_k at the edge, falling by h_k / 2 (to the next finer
             // level's) over the band and on at that slope: continuous, and
@@ -162,13 +223,24 @@ impl Levels {
         h
     }
 
+    /// The distance of `x` from the body's surface (bands), infinite beyond
+    /// the farthest band.
+    fn body_distance(&self, x: &Vec2) -> f64 {
+        let a = self.around.as_ref().expect("a band has its body");
+        let q = x - a.keel;
+        if q.norm_squared() >= a.reach * a.reach {
+            return f64::INFINITY;
+        }
+        a.surface.distance(&rotate(q, -a.theta))
+    }
+
     /// The level the zones want at `x`: the finest zone's that holds it,
-    /// else the coarsest (as `Case::level_at`).
+    /// else the coarsest (the scene's, and that of level changes).
     pub fn level_at(&self, x: &Vec2) -> u8 {
-        let shift = [self.shift.x, self.shift.y];
+        let mut dist = None;
         self.zones
             .iter()
-            .filter(|(z, _)| z.contains_moved([x.x, x.y], shift))
+            .filter(|(z, open)| self.depth(z, open, x, &mut dist).is_some())
             .map(|(z, _)| z.level)
             .fold(self.n as u8 - 1, u8::min)
     }
@@ -194,7 +266,7 @@ impl Levels {
 
     /// Whether a zone moves with the body.
     pub fn moves(&self) -> bool {
-        self.zones.iter().any(|(z, _)| z.follow_body)
+        self.zones.iter().any(|(z, _)| z.moves())
     }
 
     /// The spacing of `level`.
@@ -500,23 +572,78 @@ mod tests {
         case.resolution.zone = vec![
             Zone {
                 level: 1,
-                bounds: [0.2, 0.8, 0.1, 1.0],
+                bounds: Some([0.2, 0.8, 0.1, 1.0]),
+                band: None,
                 follow_body: false,
             },
             Zone {
                 level: 0,
-                bounds: [0.4, 0.6, 0.3, 1.0],
+                bounds: Some([0.4, 0.6, 0.3, 1.0]),
+                band: None,
                 follow_body: false,
             },
             Zone {
                 level: 0,
-                bounds: [0.0, 0.15, 0.2, 1.0],
+                bounds: Some([0.0, 0.15, 0.2, 1.0]),
+                band: None,
                 follow_body: false,
             },
         ];
         case.resolve().unwrap();
         case.validate().unwrap();
         Levels::of(&case).unwrap()
+    }
+
+    /// A band zone holds the water within its distance of the body's
+    /// surface, h ramps over its last `transition` coarser h, and the band
+    /// moves and turns with the body (`follow`).
+    #[test]
+    fn a_band_lies_about_the_body_and_moves_with_it() {
+        let text = include_str!("../../../cases/wedge_drop_varres.toml");
+        let mut case: Case = toml::from_str(text).unwrap();
+        case.resolution.zone = [(0, 0.15), (1, 0.3)]
+            .map(|(level, d)| Zone {
+                level,
+                bounds: None,
+                band: Some(d),
+                follow_body: false,
+            })
+            .to_vec();
+        case.resolve().unwrap();
+        case.validate().unwrap();
+        let mut lv = Levels::of(&case).unwrap();
+        let (h0, h1) = (lv.h[0], lv.h[1]);
+        // Below the keel at (1, 1), and beyond the knuckle (1.25, 1.144)
+        // along the face's outward normal.
+        let below = |d: f64| Vec2::new(1.0, 1.0 - d);
+        let n = Vec2::new(-(30f64.to_radians().sin()), 30f64.to_radians().cos());
+        let n = -n; // the face's normal points down and out
+        let beyond = |d: f64| Vec2::new(1.25, 1.0 + 0.25 * 30f64.to_radians().tan()) + n * d;
+        for at in [&below as &dyn Fn(f64) -> Vec2, &beyond] {
+            assert_eq!(lv.level_at(&at(0.05)), 0);
+            assert_eq!(lv.level_at(&at(0.2)), 1);
+            assert_eq!(lv.level_at(&at(0.35)), 2);
+        }
+        // Level 0 half way through its band: h half way to level 1's.
+        let band = lv.transition * h1;
+        let half = lv.smoothing(0, &below(0.15 - 0.5 * band));
+        assert!((half - 0.5 * (h0 + h1)).abs() < 1e-9, "{half}");
+        assert_eq!(lv.smoothing(0, &below(0.01)), h0);
+        // The body 0.1 m lower and heeled 10 deg about its keel.
+        let body = case.body.as_ref().unwrap();
+        let mut rb = crate::body::RigidBody::new(body, 0.005, case.body_layers(), true);
+        rb.keel.y -= 0.1;
+        rb.theta = 10f64.to_radians();
+        lv.follow(&rb);
+        assert_eq!(lv.level_at(&below(0.12)), 0);
+        assert_eq!(lv.level_at(&below(0.05)), 0);
+        assert_eq!(lv.level_at(&below(0.27)), 1);
+        // A point 0.05 m along the heeled face's normal from its knuckle.
+        let knuckle = rb.keel + rotate(Vec2::new(0.25, 0.25 * 30f64.to_radians().tan()), rb.theta);
+        let out = rotate(n, rb.theta);
+        assert_eq!(lv.level_at(&(knuckle + out * 0.05)), 0);
+        assert_eq!(lv.level_at(&(knuckle + out * 0.2)), 1);
+        assert_eq!(lv.level_at(&(knuckle + out * 0.35)), 2);
     }
 
     /// `near` is the largest h within `max_span` cells of each cell, as the

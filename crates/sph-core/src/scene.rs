@@ -192,13 +192,13 @@ impl Builder<'_> {
 /// ny) cells of the finest level (side s = the span over n, the uniform
 /// lattice's): a cell of level l groups 2^l x 2^l of them, from the box's
 /// lower corner, and is split into four while the case wants a finer level
-/// at its centre (`Case::level_at`) or it does not fit in the box (the last
+/// at its centre (`Levels::level_at`) or it does not fit in the box (the last
 /// rows and columns, where the box is not a whole number of coarse cells).
 /// So the levels tile the box with neither gaps nor overlaps, each zone
 /// snapped to the cells of its level. Calls `f(level, centre, (sx, sy))`
 /// for each leaf, with its sides.
 fn quadtree(
-    case: &Case,
+    lv: &crate::levels::Levels,
     [x0, x1, y0, y1]: [f64; 4],
     (nx, ny): (usize, usize),
     top: u8,
@@ -222,7 +222,7 @@ fn quadtree(
             x0 + (i as f64 + 0.5 * w as f64) * sx,
             y0 + (j as f64 + 0.5 * w as f64) * sy,
         );
-        if l == 0 || (fits && case.level_at([cx, cy]) >= l) {
+        if l == 0 || (fits && lv.level_at(&Vec2::new(cx, cy)) >= l) {
             let side = (w as f64 * sx, w as f64 * sy);
             f(l, Vec2::new(cx, cy), side);
             continue;
@@ -248,11 +248,12 @@ fn build_levels(case: &Case, prm: &crate::params::Params, parts: &mut Builder) {
     let dx = case.resolution.dx;
     let g_down = (-case.physics.gravity[1]).max(0.0);
     let cells = |a: f64, b: f64| ((b - a) / dx).round().max(1.0) as usize;
+    let lv = crate::levels::Levels::of(case).expect("a case with levels");
     for w in &case.water {
         let vel = Vec2::new(w.velocity[0], w.velocity[1]);
         let n = (cells(w.x[0], w.x[1]), cells(w.y[0], w.y[1]));
         let bounds = [w.x[0], w.x[1], w.y[0], w.y[1]];
-        quadtree(case, bounds, n, top, &mut |l, at, (sx, sy)| {
+        quadtree(&lv, bounds, n, top, &mut |l, at, (sx, sy)| {
             let p_h = eos.rho0 * g_down * (w.y[1] - at.y);
             let (dp, du) = case
                 .pulse
@@ -281,7 +282,7 @@ fn build_levels(case: &Case, prm: &crate::params::Params, parts: &mut Builder) {
             let w = 1usize << l;
             let (t, s) = ((i as f64 + 0.5 * w as f64) * s0, w as f64 * s0);
             let inside = foot(t) + inward * (0.25 * s);
-            if l == 0 || (i + w <= n && case.level_at([inside.x, inside.y]) >= l) {
+            if l == 0 || (i + w <= n && lv.level_at(&inside) >= l) {
                 for k in 0..nl {
                     wall(l, foot(t) - inward * ((k as f64 + 0.5) * s), s);
                 }
@@ -322,7 +323,7 @@ fn build_levels(case: &Case, prm: &crate::params::Params, parts: &mut Builder) {
             if y > 0.0 { 1.0 } else { -1.0 },
         );
         let inside = Vec2::new(x, y) - out * (1e-9 * dx);
-        let l = case.level_at([inside.x, inside.y]);
+        let l = lv.level_at(&inside);
         let s = dx * f64::from(1u32 << l);
         for i in 0..nl {
             for j in 0..nl {

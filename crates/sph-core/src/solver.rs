@@ -289,7 +289,7 @@ impl Simulation {
         // (as the scene gives it), the fixed zones' as much as before.
         if lv.moves() {
             if let Some(b) = &self.body {
-                lv.shift = b.keel - b.keel0;
+                lv.follow(b);
             }
             let lv = &*lv;
             pt.hsml

@@ -7,16 +7,21 @@ use serde::{Deserialize, Serialize};
 /// The most levels a case may have: spacings dx, 2 dx, 4 dx, 8 dx.
 pub const MAX_LEVELS: u8 = 4;
 
-/// A box where the particles are of `level` or finer (level 0 is the finest,
-/// spacing `resolution.dx`; level l has 2^l dx). Outside every zone the
-/// particles are of the coarsest level.
+/// A zone where the particles are of `level` or finer (level 0 is the
+/// finest, spacing `resolution.dx`; level l has 2^l dx): a box, or a band
+/// within a distance of the body's surface. Outside every zone the particles
+/// are of the coarsest level.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Zone {
     pub level: u8,
     /// [x0, x1, y0, y1] (m), where the body starts if the zone follows it.
-    #[serde(rename = "box")]
-    pub bounds: [f64; 4],
+    #[serde(rename = "box", default, skip_serializing_if = "Option::is_none")]
+    pub bounds: Option<[f64; 4]>,
+    /// Instead of a box: the water within this distance (m) of the body's
+    /// surface, a band that moves and turns with the body.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band: Option<f64>,
     /// The box moves with the body (its keel's displacement; needs
     /// `resolution.adapt`, so that the water it passes changes level).
     #[serde(default)]
@@ -24,25 +29,20 @@ pub struct Zone {
 }
 
 impl Zone {
-    pub fn contains(&self, p: [f64; 2]) -> bool {
-        self.contains_moved(p, [0.0, 0.0])
-    }
-
-    /// Whether the box moved by `shift` holds p (a zone that follows the
-    /// body moves; others ignore the shift).
-    pub fn contains_moved(&self, [x, y]: [f64; 2], shift: [f64; 2]) -> bool {
-        let b = self.moved(shift);
-        x >= b[0] && x < b[1] && y >= b[2] && y < b[3]
-    }
-
-    /// The box moved by `shift` if the zone follows the body.
-    pub fn moved(&self, [sx, sy]: [f64; 2]) -> [f64; 4] {
-        let b = self.bounds;
-        if self.follow_body {
+    /// The box moved by `shift` if the zone follows the body (none for a
+    /// band).
+    pub fn moved(&self, [sx, sy]: [f64; 2]) -> Option<[f64; 4]> {
+        let b = self.bounds?;
+        Some(if self.follow_body {
             [b[0] + sx, b[1] + sx, b[2] + sy, b[3] + sy]
         } else {
             b
-        }
+        })
+    }
+
+    /// Whether the zone moves with the body: a band, or a box that follows.
+    pub fn moves(&self) -> bool {
+        self.follow_body || self.band.is_some()
     }
 }
 
@@ -83,7 +83,47 @@ impl Case {
                     ),
                 ));
             }
-            finite(&format!("{key}.box"), &z.bounds)?;
+            match (z.bounds, z.band) {
+                (Some(b), None) => finite(&format!("{key}.box"), &b)?,
+                (None, Some(d)) => {
+                    if !(d.is_finite() && d > 0.0) {
+                        return Err(CaseError::new(
+                            format!("{key}.band"),
+                            format!("must be a positive distance from the body (m), got {d}"),
+                        ));
+                    }
+                    if self.body.is_none() {
+                        return Err(CaseError::new(
+                            format!("{key}.band"),
+                            "a band lies about the body, but the case has no [body]",
+                        ));
+                    }
+                    if z.follow_body {
+                        return Err(CaseError::new(
+                            format!("{key}.follow_body"),
+                            "is for a box: a band always moves with the body",
+                        ));
+                    }
+                    if !r.adapt {
+                        return Err(CaseError::new(
+                            format!("{key}.band"),
+                            "a band moves with the body: it needs resolution.adapt = true, so that the water it passes changes level",
+                        ));
+                    }
+                }
+                (Some(_), Some(_)) => {
+                    return Err(CaseError::new(
+                        key,
+                        "give either box = [x0, x1, y0, y1] or band = a distance from the body (m), not both",
+                    ))
+                }
+                (None, None) => {
+                    return Err(CaseError::new(
+                        key,
+                        "needs box = [x0, x1, y0, y1] or band = a distance from the body (m)",
+                    ))
+                }
+            }
             if z.follow_body && self.body.is_none() {
                 return Err(CaseError::new(
                     format!("{key}.follow_body"),
@@ -96,12 +136,13 @@ impl Case {
                     "a zone that moves needs resolution.adapt = true, so that the water it passes changes level",
                 ));
             }
-            let b = z.bounds;
-            if b[1] <= b[0] || b[3] <= b[2] {
-                return Err(CaseError::new(
-                    format!("{key}.box"),
-                    format!("must be [x0, x1, y0, y1] with x0 < x1 and y0 < y1, got {b:?}"),
-                ));
+            if let Some(b) = z.bounds {
+                if b[1] <= b[0] || b[3] <= b[2] {
+                    return Err(CaseError::new(
+                        format!("{key}.box"),
+                        format!("must be [x0, x1, y0, y1] with x0 < x1 and y0 < y1, got {b:?}"),
+                    ));
+                }
             }
         }
         if r.levels == 1 {
@@ -146,16 +187,5 @@ impl Case {
             return refuse("time.scheme", format!("{:?}", self.time.scheme));
         }
         Ok(())
-    }
-
-    /// The level of a point: the finest zone's that holds it, else the
-    /// coarsest.
-    pub fn level_at(&self, p: [f64; 2]) -> u8 {
-        let r = &self.resolution;
-        r.zone
-            .iter()
-            .filter(|z| z.contains(p))
-            .map(|z| z.level)
-            .fold(r.levels.saturating_sub(1), u8::min)
     }
 }
