@@ -964,6 +964,18 @@ fn results_do_not_depend_on_the_thread_count() {
         ),
         700,
     ));
+    // Bands about a falling body, its water changing level as they pass.
+    cases.push((
+        "wedge_drop_varres.toml, bands".to_string(),
+        common::load(
+            "wedge_drop_varres.toml",
+            &[
+                "resolution.dx=0.01",
+                "resolution.zone=[{level=0,band=0.1},{level=1,band=0.2}]",
+            ],
+        ),
+        300,
+    ));
     // The corrections of the pressure field: Riemann pair terms and shifting.
     cases.push((
         "wedge.toml, riemann, shifting".to_string(),

@@ -286,6 +286,10 @@ fn a_resumed_run_with_resolution_levels_is_bit_identical() {
     let drop = ["resolution.dx=0.01", "time.end=0.006"];
     let case = short("wedge_drop_varres.toml", &drop, &[]);
     stop_and_resume("restart_drop_varres", &case, 60);
+    // Bands about the falling body: their place comes back with the body.
+    let bands = ["resolution.zone=[{level=0,band=0.1},{level=1,band=0.2}]"];
+    let case = short("wedge_drop_varres.toml", &drop, &bands);
+    stop_and_resume("restart_drop_bands", &case, 60);
 }
 
 #[test]
