@@ -32,11 +32,14 @@
 //! (`CellList::visit_half_span`): the pair terms are odd in a <-> b, so one
 //! evaluation serves both.
 //!
-//! Each particle's h is set with its level when the scene is built and then
-//! kept: recomputed from the position every step, h fed a mode in which the
-//! whole column breathed and grew (there are no grad-h terms here, Springel
-//! & Hernquist 2002). A zone's edge on a wall or the symmetry plane borders
-//! no coarser water, and has no band.
+//! With fixed zones each particle's h is set with its level when the scene
+//! is built and then kept: recomputed from the position every step, h fed a
+//! mode in which the whole column breathed and grew (there are no grad-h
+//! terms here, Springel & Hernquist 2002). A zone that moves (a box that
+//! follows the body, or a band about it) must carry the ramps with it, so
+//! there every water particle takes its place's h each step. A box's edge on
+//! a wall or the symmetry plane borders no coarser water, and has no band; a
+//! band's edge, at its distance from the body, is open all round.
 //!
 //! Before the run, where `resolution.relax_steps` asks, [`Relax`] moves the
 //! water of the bands down the gradient of C = sum_b V_b W_ab, which the
@@ -46,7 +49,9 @@
 //!
 //! The zones set each particle's level when the scene is built; with
 //! `resolution.adapt` particles then change level where they cross a zone's
-//! edge (`adapt.rs`), else they keep it. The zones do not move.
+//! edge (`adapt.rs`), else they keep it. A zone is a box, fixed or moving with
+//! the body's keel, or a band within a distance of the body's surface,
+//! moving and turning with it ([`Levels::follow`]).
 
 use crate::body::{rotate, RigidBody, Surface};
 use crate::cells::{CellList, Mirror, SPAN};
