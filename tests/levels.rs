@@ -442,6 +442,19 @@ fn level_changes_conserve_mass_and_momentum() {
     assert_eq!(f.h.len(), f.id.len());
 }
 
+/// The drop test run to `end`: the run, the water's mass at the start and
+/// how far the wedge fell.
+fn drop_for(case: &Case, end: f64) -> (Simulation, f64, f64) {
+    let mut sim = Simulation::new(case).unwrap();
+    let m0 = fluid_totals(&sim.particles).0;
+    while sim.time < end {
+        sim.step().unwrap();
+    }
+    let b = sim.body.as_ref().unwrap();
+    let fall = b.keel0.y - b.keel.y;
+    (sim, m0, fall)
+}
+
 /// Zones that follow a free body (cases/wedge_drop_varres.toml, `follow_body`):
 /// as the wedge falls its fine zone moves down with it, the coarse water it
 /// reaches splits, and the water keeps its mass; a moving zone without
@@ -451,13 +464,7 @@ fn zones_follow_the_body_down() {
     let sets = ["resolution.dx=0.01", "time.end=0.012"];
     let case = common::load("wedge_drop_varres.toml", &sets);
     let bottom = case.resolution.zone[0].bounds.unwrap()[2];
-    let mut sim = Simulation::new(&case).unwrap();
-    let m0 = fluid_totals(&sim.particles).0;
-    while sim.time < 0.012 {
-        sim.step().unwrap();
-    }
-    let b = sim.body.as_ref().unwrap();
-    let fall = b.keel0.y - b.keel.y;
+    let (sim, m0, fall) = drop_for(&case, 0.012);
     let p = &sim.particles;
     // The finest water reaches below where the zone began, as far as it moved.
     let lowest = (0..p.len())
@@ -493,13 +500,8 @@ fn a_band_follows_the_falling_body() {
         "resolution.zone=[{level=0,band=0.1},{level=1,band=0.2}]",
     ];
     let case = common::load("wedge_drop_varres.toml", &sets);
-    let mut sim = Simulation::new(&case).unwrap();
-    let m0 = fluid_totals(&sim.particles).0;
-    while sim.time < 0.012 {
-        sim.step().unwrap();
-    }
+    let (sim, m0, fall) = drop_for(&case, 0.012);
     let b = sim.body.as_ref().unwrap();
-    let fall = b.keel0.y - b.keel.y;
     let c = sim.level_changes;
     let p = &sim.particles;
     let (mut near, mut far) = (0, 0);

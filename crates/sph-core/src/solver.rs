@@ -903,16 +903,12 @@ impl Simulation {
         let pt = &mut self.particles;
         self.shift.resize(pt.len(), Vec2::zeros());
         if after_density {
-            let hsml: &[f64] = if self.params.levels.is_some() {
-                &pt.hsml
-            } else {
-                &[]
-            };
+            // Each particle's h with levels; empty without (as `hsml` is).
             crate::shifting::displacements_from(
                 &self.params,
                 &pt.vel,
                 &pt.kind,
-                hsml,
+                &pt.hsml,
                 dt,
                 &self.shift_sums,
                 &mut self.shift,
